@@ -413,6 +413,34 @@ def fighter_rhs(x, p, out):
     out[12] = (smooth_clip(p[_TCMD], 0.0, tmax, w * 0.5 * tmax) - x[12]) / p[_TAUT]
 
 
+FIGHTER_LIMITS = (
+    Quantity("phi_s_cmd-", "rad", "mean stabilator at its lower limit: phi_s_cmd + phi_s_lim"),
+    Quantity("phi_s_cmd+", "rad", "mean stabilator at its upper limit: phi_s_lim - phi_s_cmd"),
+    Quantity("eta-", "rad", "differential stabilator at -eta_lim: eta command + eta_lim"),
+    Quantity("eta+", "rad", "differential stabilator at +eta_lim: eta_lim - eta command"),
+    Quantity("da-", "rad", "aileron at -da_lim: da_cmd + da_lim"),
+    Quantity("da+", "rad", "aileron at +da_lim: da_lim - da_cmd"),
+    Quantity("dr-", "rad", "rudder at -dr_lim: dr_cmd + dr_lim"),
+    Quantity("dr+", "rad", "rudder at +dr_lim: dr_lim - dr_cmd"),
+    Quantity("thrust-", "N", "thrust command at idle: thrust_cmd"),
+    Quantity("thrust+", "N", "thrust command at maximum: thrust_max - thrust_cmd"),
+)
+
+
+@njit(RHS_SIG, cache=True)
+def fighter_limit_margins(x, p, out):
+    """Margins of the deflection limits of eq. (2.2) (positive inside; see FIGHTER_LIMITS), on the
+    commands before saturation: a zero is where a surface reaches its limit (a 'sharp' fold)."""
+    rwb = (x[4] * math.cos(x[0]) - x[2] * math.sin(x[0])) * p[CLOSED_PO + _B] / (2.0 * x[5])
+    cmds = (p[_PCMD], eta_command(x[1], rwb, p), p[_ACMD], p[_RCMD])
+    lims = (p[_LS], p[_LE], p[_LA], p[_LR])
+    for i in range(4):
+        out[2 * i] = cmds[i] + lims[i]
+        out[2 * i + 1] = lims[i] - cmds[i]
+    out[8] = p[_TCMD]
+    out[9] = p[_TMAX] - p[_TCMD]
+
+
 # ---------------------------------------------------------------------------------------------
 # fighter_rollcoupling: fifth-order model (4.1)
 RC_PARAMS = (
@@ -498,6 +526,8 @@ def fighter() -> Model:
         rhs=fighter_rhs,
         references=_REFS,
         extras={"aero_offset": CLOSED_AO, "phys_offset": CLOSED_PO},
+        limits=FIGHTER_LIMITS,
+        limit_margins=fighter_limit_margins,
     )
 
 

@@ -60,6 +60,11 @@ class Model:
     ``rhs`` and ``jac`` are numba dispatchers compiled with the signatures of
     :mod:`krit_cli.numerics.signatures`; ``jac`` is None when the model has no
     analytic Jacobian (solvers then use central differences).
+
+    ``limits`` name the deflection limits of a model with saturated controls and
+    ``limit_margins(x, p, out)`` (the rhs signature, ``out`` of length ``len(limits)``) writes
+    one margin per limit: positive inside, zero where the surface reaches that limit
+    (:mod:`krit_cli.numerics.limits`); the unit of a limit is that of its margin.
     """
 
     name: str
@@ -71,6 +76,8 @@ class Model:
     source: str = "built-in"
     references: tuple[str, ...] = ()
     extras: dict = field(default_factory=dict)
+    limits: tuple[Quantity, ...] = ()
+    limit_margins: Callable | None = None
 
     @property
     def n_states(self) -> int:
@@ -149,6 +156,14 @@ class Model:
         """f(x, p) (internal units), for tests and reports."""
         out = np.empty(self.n_states)
         self.rhs(np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(p, dtype=np.float64), out)
+        return out
+
+    def margins(self, x, p) -> np.ndarray:
+        """The limit margins at (x, p) (internal units); empty without limits."""
+        out = np.empty(len(self.limits))
+        if self.limit_margins is not None and self.limits:
+            self.limit_margins(np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(p, dtype=np.float64),
+                               out)
         return out
 
     def jacobian(self, x, p) -> np.ndarray:

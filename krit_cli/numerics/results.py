@@ -33,6 +33,7 @@ class SpecialKind(IntEnum):
     BP = 2  # branch point (pitchfork, transcritical)
     HB = 3  # Hopf bifurcation
     NS = 4  # neutral saddle (real pair +-mu): reported only as a rejected Hopf candidate
+    LIM = 5  # a control surface reaches a deflection limit (numerics.limits; not a bifurcation)
     END = 9  # end of a branch (range, budget, closure, failure)
 
 

@@ -16,8 +16,8 @@ from .atomic import write_bytes_atomic, write_text_atomic
 from .common import csv_text
 from .common import manifest as manifest_frame
 
-REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB)
-KIND_PREFIX = {SpecialKind.LP: "LP", SpecialKind.BP: "BP", SpecialKind.HB: "H"}
+REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM)
+KIND_PREFIX = {SpecialKind.LP: "LP", SpecialKind.BP: "BP", SpecialKind.HB: "H", SpecialKind.LIM: "LIM"}
 
 
 SEARCH_STATS = ("cells", "cells_total", "cells_excluded", "newton_starts", "newton_converged", "newton_failed",
@@ -83,14 +83,21 @@ def branches_table(result):
     n = model.n_states
     header = ["branch", "point", "origin", "status", pq.label()] + [q.label() for q in model.states]
     header += ["stability"] + _eig_header(n)
+    limits = model.limits if result.limit_margins else ()
+    header += [f"margin_{q.name} [{q.display_unit}]" for q in limits] + (["at_limit"] if limits else [])
     rows = []
     for b in result.branches:
+        margins = result.limit_margins.get(b.id)
         for i in range(b.n_points):
             pt = b.points[i]
             row = [b.id, i, b.origin, b.status.name, _num(to_interface(pt[n], pq.unit))]
             row += [_num(v) for v in _states_interface(model, pt[:n])]
             row += [stability_label(b.stability[i])]
             row += _eig_cells(b.eigenvalues[i], n)
+            if limits:
+                g = margins[i] if margins is not None else np.full(len(limits), np.nan)
+                row += [_num(to_interface(g[j], q.unit)) for j, q in enumerate(limits)]
+                row += [";".join(q.name for j, q in enumerate(limits) if g[j] <= 0.0)]
             rows.append(row)
     return header, rows
 
@@ -100,13 +107,14 @@ def special_table(result):
     pq = model.parameters[result.param_index]
     n = model.n_states
     header = ["label", "type", "branch", "index", pq.label()] + [q.label() for q in model.states]
-    header += ["residual", "test_value", "located", "l1", "criticality", "hopf_omega [rad/time]"] + _eig_header(n)
+    header += ["residual", "test_value", "located", "l1", "criticality", "hopf_omega [rad/time]", "limit"]
+    header += _eig_header(n)
     rows = []
     for label, sp in label_special_points(result):
         row = [label, sp.kind.name, sp.branch_id, sp.index, _num(to_interface(sp.param, pq.unit))]
         row += [_num(v) for v in _states_interface(model, sp.x)]
         row += [_num(sp.residual), _num(sp.test_value), str(bool(sp.located)).lower(), _num(sp.l1), sp.criticality,
-                _num(sp.omega)]
+                _num(sp.omega), sp.extra.get("limit", "")]
         row += _eig_cells(sp.eigenvalues, n)
         rows.append(row)
     return header, rows

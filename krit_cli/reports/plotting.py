@@ -26,7 +26,7 @@ STYLE_LABELS = {
     Stability.MIXED: "unstable (mixed)",
 }
 MARKERS = {SpecialKind.LP: ("s", "LP", "fold (LP)"), SpecialKind.BP: ("^", "BP", "branch point (BP)"),
-           SpecialKind.HB: ("o", "H", "Hopf (H)")}
+           SpecialKind.HB: ("o", "H", "Hopf (H)"), SpecialKind.LIM: ("D", "LIM", "surface at a limit (LIM)")}
 
 
 def stability_runs(stability: np.ndarray) -> list[tuple[int, int, int]]:

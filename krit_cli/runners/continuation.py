@@ -58,6 +58,7 @@ class ContinuationResult:
     timings: dict[str, float] = field(default_factory=dict)
     orbit_families: list[OrbitFamily] = field(default_factory=list)
     orbit_settings: Any = None  # numerics.orbits.OrbitSettings when an orbits block ran
+    limit_margins: dict = field(default_factory=dict)  # branch id -> (m, n_limits) margins (internal units)
 
     @property
     def orbit_branches(self) -> list:
@@ -78,7 +79,7 @@ class ContinuationResult:
 
         counts = {}
         for sp in self.special_points:
-            if sp.kind in (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB):
+            if sp.kind in (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM):
                 counts[sp.kind.name] = counts.get(sp.kind.name, 0) + 1
         sp_text = ", ".join(f"{v} {k}" for k, v in counts.items()) or "no special points"
         n_pts = sum(b.n_points for b in self.branches)
@@ -233,12 +234,46 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
                     f"branch {b.id}: {sp.kind.name} near {c.parameter} = {to_interface(sp.param, q.unit):.6g} "
                     "was detected but not located to tolerance"
                 )
+    if study.detect.limits and model.limit_margins is not None and model.limits:
+        progress("locating surface limits", 0, 1)
+        t2 = time.perf_counter()
+        add_limit_points(result)
+        result.timings["limits"] = time.perf_counter() - t2
     if study.orbits is not None:
         if result.branches:
             run_orbits(study, model, result, progress)
         else:  # the orbit files are still written (empty), the failure above explains why
             result.orbit_settings = build_orbit_settings(study, model)
     return result
+
+
+def add_limit_points(result: ContinuationResult) -> None:
+    """Margins of every deflection limit at every branch row (``result.limit_margins``) and a
+    LIM special point wherever one changes sign (:mod:`krit_cli.numerics.limits`)."""
+    from ..numerics.limits import branch_margins, find_limit_crossings
+    from ..numerics.results import SpecialKind
+
+    model, k = result.model, result.param_index
+    m = len(model.limits)
+    pq = model.parameters[k]
+    for b in result.branches:
+        values = branch_margins(model.limit_margins, m, b.points, result.p, k)
+        result.limit_margins[b.id] = values
+        if b.n_points < 2:
+            continue
+        for c in find_limit_crossings(model.funcs, model.limit_margins, m, b.points, result.p, k, values,
+                                      tol=max(result.settings.newton_tol, 1e-12)):
+            lim = model.limits[c.margin_index]
+            x, pp = c.u[:-1].copy(), result.p.copy()
+            pp[k] = c.u[-1]
+            eig = np.linalg.eigvals(model.jacobian(x, pp)) if np.all(np.isfinite(c.u)) else np.full(x.size, np.nan)
+            b.special.append(SpecialPoint(SpecialKind.LIM, b.id, c.index, x, float(c.u[-1]), c.residual, 0.0,
+                                          c.located, eig.astype(complex), extra={"limit": lim.name}))
+            if not c.located:
+                result.warnings.append(
+                    f"branch {b.id}: {lim.name} reaches its limit near {pq.name} = "
+                    f"{to_interface(float(c.u[-1]), pq.unit):.6g} (not located to tolerance: residual {c.residual:.2g})")
+        b.special.sort(key=lambda s: (s.index, s.param))
 
 
 # ------------------------------------------------------------------------------------------

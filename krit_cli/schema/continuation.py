@@ -48,6 +48,8 @@ class DetectSpec(Strict):
     fold: bool = Field(True, description="limit points (LP)")
     branch: bool = Field(True, description="branch points (BP)")
     hopf: bool = Field(True, description="Hopf bifurcations (H), with first Lyapunov coefficient")
+    limits: bool = Field(True, description="points where a control surface reaches a deflection limit (LIM), "
+                                           "for models that declare limits")
 
 
 class BranchSwitchingSpec(Strict):
