@@ -8,7 +8,10 @@
   same equations, in the same run;
 * versus the cost floor = (rhs calls made) x (measured cost of one rhs call from numba
   through the same FunctionType pointer);
-* the stiff method (RODAS4) versus DOPRI5 with an actuator time constant tau = 0.01 s.
+* the stiff method (RODAS4) versus DOPRI5 with an actuator time constant tau = 0.01 s,
+
+for two 13-state systems: ``chain13`` (rhs ~11 ns: the integrator's own arithmetic dominates)
+and the built-in closed-loop fighter (rhs ~0.3 us, the systems krit is for).
 
 The 13-state system is ``chain13`` of :mod:`krit_cli.models.testsystems` when that model
 exists (with a = 0.01 so that the first oscillator is damped on the stable actuator sheet
@@ -131,6 +134,28 @@ def chain13_rhs_python(t, x, p):
     return np.concatenate(([(mu + 3.0 * u - u**3 - g * xs[0]) / tau], ys, dy))
 
 
+def _fighter_system(rng, n_traj):
+    """The built-in closed-loop fighter (13 states, rhs ~0.3 us) at phi_s = -24 deg, K_beta = 1,
+    K_omega = 9 (figure 11: equilibrium, medium and large wing-rock orbits), starts spread in
+    (p, beta) around the equilibrium. Its Python rhs for solve_ivp calls the compiled rhs
+    (``Model.evaluate``), a faster baseline than a numpy transcription would be."""
+    from krit_cli.models.aircraft import fighter
+    from krit_cli.numerics.newton import newton_equilibrium
+
+    m = fighter()
+    p = m.param_vector({"phi_s_cmd": -24.0, "K_beta": 1.0, "K_omega": 9.0})
+    x_eq = newton_equilibrium(m.funcs, m.state_vector({"alpha": 33.0, "V": 70.0, "phi_s": -24.0}), p, tol=1e-12).x
+    p_stiff = p.copy()
+    for name in ("tau_s", "tau_a", "tau_r"):
+        p_stiff[m.param_index(name)] = 0.01
+    X0 = np.tile(x_eq, (n_traj, 1))
+    X0[:, 1] += np.radians(rng.uniform(-10.0, 10.0, n_traj))  # beta
+    X0[:, 2] += np.radians(rng.uniform(-40.0, 40.0, n_traj))  # p
+    py = lambda t, x, pp: m.evaluate(x, pp)  # noqa: E731
+    name = "fighter (krit_cli.models.aircraft, closed loop, 13 states), phi_s_cmd = -24 deg, K_beta = 1, K_omega = 9"
+    return m.funcs, py, p, p_stiff, X0, m.funcs, name
+
+
 def _system(rng, n_traj, which="chain13"):
     """(funcs, python rhs(t, x, p), p non-stiff, p with tau = 0.01, X0, fd funcs, name).
 
@@ -140,6 +165,8 @@ def _system(rng, n_traj, which="chain13"):
     import importlib
     import importlib.util
 
+    if which == "fighter":
+        return _fighter_system(rng, n_traj)
     try:
         if which == "chain13" and importlib.util.find_spec("krit_cli.models.testsystems") is not None:
             mod = importlib.import_module("krit_cli.models.testsystems")
@@ -173,19 +200,27 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=1000, help="trajectories per ensemble run")
     ap.add_argument("--scipy", type=int, default=4, help="trajectories integrated by solve_ivp")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--n-fighter", type=int, default=200, help="trajectories per ensemble run for the fighter")
     ap.add_argument(
-        "--system", choices=["chain13", "local"], default="chain13",
-        help="chain13 of krit_cli.models.testsystems (rhs ~11 ns) or the local pendulum chain (rhs ~60 ns, sin)",
+        "--system", choices=["all", "chain13", "fighter", "local"], default="all",
+        help="chain13 of krit_cli.models.testsystems (rhs ~11 ns), the built-in closed-loop fighter (rhs ~0.3 us), "
+             "the local pendulum chain (rhs ~60 ns, sin), or chain13 then the fighter (all)",
     )  # fmt: skip
     args = ap.parse_args(argv)
+    for which in (["chain13", "fighter"] if args.system == "all" else [args.system]):
+        run_system(args, which, args.n_fighter if which == "fighter" else args.n)
 
+
+def run_system(args, which, n_traj):
+    """All figures of the module docstring for one 13-state system."""
     rng = np.random.default_rng(0)
-    funcs, py_rhs, p, p_stiff, X0, funcs_fd, name = _system(rng, args.n, args.system)
+    funcs, py_rhs, p, p_stiff, X0, funcs_fd, name = _system(rng, n_traj, which)
+    args = argparse.Namespace(**{**vars(args), "n": n_traj})
     rtol, atol, t_end = 1e-6, 1e-8, 100.0
     py_fun = lambda t, x: py_rhs(t, x, p)  # noqa: E731
     n = X0.shape[1]
 
-    print("== krit ensemble benchmark ==")
+    print(f"\n== krit ensemble benchmark: {which} ==")
     print(f"system: {name}; t = 0..{t_end:g}, rtol = {rtol:g}, atol = {atol:g}, N = {args.n}")
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
     print(
@@ -261,11 +296,10 @@ def main(argv=None):
         numba.set_num_threads(1)
         ns = max(50, args.n // 10)
         Xs = X0[:ns]
-        variants = [
-            ("dopri5", funcs, "dopri5"),
-            ("rodas4, analytic J", funcs, "rosenbrock"),
-            ("rodas4, FD J", funcs_fd, "rosenbrock"),
-        ]
+        variants = [("dopri5", funcs, "dopri5")]
+        if funcs.has_jac:
+            variants.append(("rodas4, analytic J", funcs, "rosenbrock"))
+        variants.append(("rodas4, FD J", funcs_fd, "rosenbrock"))
         print(f"\nstiff case, actuator tau = 0.01 s, {ns} trajectories, 1 thread (CPU time):")
         t_ref = None
         x_ref = None
