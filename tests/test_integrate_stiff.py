@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from krit_cli.numerics.derivatives import missing_jacobian
+from krit_cli.numerics.derivatives import fd_jacobian_forward, missing_jacobian
 from krit_cli.numerics.integrate import T_END, PlaneEvent, integrate, integrate_ensemble
 from krit_cli.numerics.signatures import JAC_SIG, RHS_SIG, ModelFunctions
 
@@ -74,11 +74,11 @@ def test_fd_jacobian_matches_analytic():
     a = integrate(PR, PR_X0, [1e-5], (0.0, 5.0), method="rosenbrock", rtol=1e-8, atol=1e-10)
     b = integrate(PR_FD, PR_X0, [1e-5], (0.0, 5.0), method="rosenbrock", rtol=1e-8, atol=1e-10)
     assert abs(a.x_final[0] - math.sin(5.0)) < 1e-7 and abs(b.x_final[0] - math.sin(5.0)) < 1e-7
-    # central differences cost 2n rhs calls per Jacobian
+    # forward differences from f(x) cost n rhs calls per Jacobian
     assert b.n_jac == b.n_steps  # one Jacobian per accepted step (reused after a rejection)
-    # 1 initial f + 1 for the starting step + 5 per attempt + 1 per accepted step + 2n per Jacobian
+    # 1 initial f + 1 for the starting step + 5 per attempt + 1 per accepted step + n per Jacobian
     assert a.n_rhs == 6 * a.n_steps + 5 * a.n_rejected + 2
-    assert b.n_rhs == 6 * b.n_steps + 5 * b.n_rejected + 2 * 3 * b.n_jac + 2
+    assert b.n_rhs == 6 * b.n_steps + 5 * b.n_rejected + 3 * b.n_jac + 2
 
 
 @pytest.mark.parametrize("eps", [1e-3, 1e-6])
@@ -112,3 +112,27 @@ def test_rosenbrock_ensemble_identical_to_single_runs_with_events():
         # u = sin t crosses 0 downwards at t = pi, 3 pi: stop at the second (error ~ rtol 1e-7:
         # the crossing is located to 1e-12 on the numerical solution, which is rtol-accurate)
         assert abs(tr.t_final - 3.0 * math.pi) < 1e-6 and abs(tr.x_final[1]) < 1e-12
+
+
+@njit(cache=True)
+def _forward_jacobian_of(rhs, x, p, J):
+    n = x.shape[0]
+    f0 = np.empty(n)
+    rhs(x, p, f0)
+    from_fd = np.empty(n)
+    work = np.empty(n)
+    fd_jacobian_forward(rhs, x, p, f0, J, work, from_fd)
+
+
+def test_forward_difference_jacobian_against_the_analytic_one():
+    """The Rosenbrock FD Jacobian (forward differences, n calls): Lorenz at a generic point,
+    against its analytic Jacobian, to 1e-6 of the largest entry (error ~ sqrt(eps) |f''|)."""
+    from krit_cli.models import get_model
+
+    m = get_model("lorenz")
+    x = np.array([3.0, -4.0, 20.0])
+    p = m.param_vector()
+    J_fd = np.empty((3, 3))
+    _forward_jacobian_of(m.rhs, x, p, J_fd)
+    J = m.jacobian(x, p)
+    assert np.max(np.abs(J_fd - J)) <= 1e-6 * np.max(np.abs(J))

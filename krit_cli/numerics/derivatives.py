@@ -39,6 +39,25 @@ def fd_jacobian(rhs, x, p, J):
 
 
 @njit(cache=True)
+def fd_jacobian_forward(rhs, x, p, f0, J, xp, fp):
+    """df/dx by forward differences from f0 = f(x) (n calls, step sqrt(eps) max(1, |x_j|);
+    error ~1e-8 relative: enough for Rosenbrock stages, as in Hairer & Wanner's RODAS).
+    ``xp``, ``fp``: work vectors of length n."""
+    n = x.shape[0]
+    h0 = np.sqrt(np.finfo(np.float64).eps)
+    for j in range(n):
+        xp[j] = x[j]
+    for j in range(n):
+        h = h0 * max(1.0, abs(x[j]))
+        xp[j] = x[j] + h
+        h = xp[j] - x[j]  # the step actually taken in floating point
+        rhs(xp, p, fp)
+        xp[j] = x[j]
+        for i in range(n):
+            J[i, j] = (fp[i] - f0[i]) / h
+
+
+@njit(cache=True)
 def jacobian(rhs, jac, has_jac, x, p, J):
     """df/dx: the model's analytic Jacobian when ``has_jac``, else central differences."""
     if has_jac:

@@ -6,8 +6,9 @@ Methods (kernels in :mod:`krit_cli.numerics.integrate_kernels`):
   (Hairer, Norsett & Wanner I, sec. II.4-II.6). 6 rhs calls per step.
 * ``"rosenbrock"`` (alias ``"rodas4"``): RODAS4, L-stable stiffly accurate Rosenbrock
   method of order 4 with an order-3 embedded estimate (Hairer & Wanner II, sec. IV.7),
-  Jacobian from :func:`krit_cli.numerics.derivatives.jacobian` (analytic or central
-  differences, 2n rhs calls) once per step, cubic Hermite dense output (order 3).
+  Jacobian once per step: the model's analytic one, or forward differences from f(x)
+  (:func:`krit_cli.numerics.derivatives.fd_jacobian_forward`, n rhs calls), cubic Hermite
+  dense output (order 3).
   6 rhs calls per step plus the Jacobian and one LU of n x n.
 
 Stops (all per trajectory, reported as a :data:`STATUS_NAMES` code):

@@ -19,7 +19,8 @@ ends, secant-plane discs checked at located crossings), divergence and limits.
 import numpy as np
 from numba import njit, prange, types
 
-from .derivatives import jacobian
+from .derivatives import fd_jacobian_forward
+from .linalg import lu_factor, lu_solve
 from .signatures import F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
 
 F64_3D = types.float64[:, :, ::1]
@@ -185,59 +186,6 @@ def dense_eval(rc, theta, out):
         out[i] = rc[0, i] + theta * (rc[1, i] + th1 * (rc[2, i] + theta * (rc[3, i] + th1 * rc[4, i])))
 
 
-@njit(cache=True)
-def _lu_factor(A, piv):
-    """In-place LU with partial pivoting; False when a pivot is zero or non-finite."""
-    n = A.shape[0]
-    for k in range(n):
-        m = k
-        big = abs(A[k, k])
-        for i in range(k + 1, n):
-            if abs(A[i, k]) > big:
-                big = abs(A[i, k])
-                m = i
-        if not (big > 0.0) or not np.isfinite(big):
-            return False
-        piv[k] = m
-        if m != k:
-            for j in range(n):
-                tmp = A[k, j]
-                A[k, j] = A[m, j]
-                A[m, j] = tmp
-        inv = 1.0 / A[k, k]
-        for i in range(k + 1, n):
-            A[i, k] *= inv
-            lik = A[i, k]
-            if lik != 0.0:
-                for j in range(k + 1, n):
-                    A[i, j] -= lik * A[k, j]
-    return True
-
-
-@njit(cache=True)
-def _lu_solve(LU, piv, b):
-    """Solve with the factors of :func:`_lu_factor`, in place on b (column-oriented axpy form:
-    independent multiply-adds instead of latency-bound dot products)."""
-    n = LU.shape[0]
-    for k in range(n):
-        m = piv[k]
-        if m != k:
-            tmp = b[k]
-            b[k] = b[m]
-            b[m] = tmp
-    for j in range(n):
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(j + 1, n):
-                b[i] -= LU[i, j] * bj
-    for j in range(n - 1, -1, -1):
-        bj = b[j] / LU[j, j]
-        b[j] = bj
-        if bj != 0.0:
-            for i in range(j):
-                b[i] -= LU[i, j] * bj
-
-
 # ---- one step of each method ------------------------------------------------------------
 @njit(cache=True)
 def _dopri5_step(rhs, x, p, h, k1, k2, k3, k4, k5, k6, k7, y, x1, e):
@@ -305,11 +253,11 @@ def _rodas4_step(rhs, x, f0, p, h, J, E, piv, U, y, ftmp, x1):
         for j in range(n):
             E[i, j] = -J[i, j]
         E[i, i] += fac
-    if not _lu_factor(E, piv):
+    if lu_factor(E, piv) == 0:
         return False
     for i in range(n):
         U[0, i] = f0[i]
-    _lu_solve(E, piv, U[0])
+    lu_solve(E, piv, U[0])
     inv_h = 1.0 / h
     for s in range(1, 6):
         for i in range(n):
@@ -323,7 +271,7 @@ def _rodas4_step(rhs, x, f0, p, h, J, E, piv, U, y, ftmp, x1):
             for j in range(s):
                 acc += ROS_C[s, j] * inv_h * U[j, i]
             U[s, i] = acc
-        _lu_solve(E, piv, U[s])
+        lu_solve(E, piv, U[s])
     for i in range(n):
         x1[i] = y[i] + U[5, i]
     return True
@@ -602,10 +550,12 @@ def solve_core(
             err = _err_norm(e, x, x1, rtol, atol)
         else:
             if not jac_fresh:
-                jacobian(rhs, jac, has_jac, x, p, J)
+                if has_jac:
+                    jac(x, p, J)
+                else:
+                    fd_jacobian_forward(rhs, x, p, f0, J, y, e)
+                    n_rhs += n
                 n_jac += 1
-                if not has_jac:
-                    n_rhs += 2 * n
                 jac_fresh = True
             ok = _rodas4_step(rhs, x, f0, p, h, J, Emat, piv, U, y, e, x1)
             if ok:

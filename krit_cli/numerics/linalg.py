@@ -16,7 +16,8 @@ from numba.np.linalg import _LAPACK, ensure_lapack
 def lu_factor(A, piv):
     """In-place LU of the square ``A`` (PA = LU, unit lower L) with row pivots in ``piv``.
 
-    Returns the permutation parity (+1/-1), or 0 if a zero pivot was met (singular).
+    Returns the permutation parity (+1/-1), or 0 if a pivot is zero or not finite (singular,
+    or NaN/inf in ``A``).
     """
     n = A.shape[0]
     parity = 1
@@ -29,7 +30,7 @@ def lu_factor(A, piv):
                 amax = a
                 p = i
         piv[k] = p
-        if amax == 0.0:
+        if not (amax > 0.0) or not np.isfinite(amax):
             return 0
         if p != k:
             parity = -parity
@@ -49,7 +50,11 @@ def lu_factor(A, piv):
 
 @njit(cache=True)
 def lu_solve(LU, piv, b):
-    """Solve A x = b in place in ``b`` from the factors of :func:`lu_factor`."""
+    """Solve A x = b in place in ``b`` from the factors of :func:`lu_factor`.
+
+    Column-oriented (axpy) substitution: independent multiply-adds rather than
+    latency-bound dot products, and zero entries of the right-hand side are skipped.
+    """
     n = LU.shape[0]
     for k in range(n):
         p = piv[k]
@@ -57,16 +62,17 @@ def lu_solve(LU, piv, b):
             t = b[k]
             b[k] = b[p]
             b[p] = t
-    for i in range(n):
-        s = b[i]
-        for j in range(i):
-            s -= LU[i, j] * b[j]
-        b[i] = s
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, n):
-            s -= LU[i, j] * b[j]
-        b[i] = s / LU[i, i]
+    for j in range(n):
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(j + 1, n):
+                b[i] -= LU[i, j] * bj
+    for j in range(n - 1, -1, -1):
+        bj = b[j] / LU[j, j]
+        b[j] = bj
+        if bj != 0.0:
+            for i in range(j):
+                b[i] -= LU[i, j] * bj
 
 
 @njit(cache=True)
