@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from numba import njit
 
-from krit_cli.numerics.bifurcation import bilinear, first_lyapunov, hopf_test, stability_class
+from krit_cli.numerics.bifurcation import bilinear, first_lyapunov, hopf_test
+from krit_cli.numerics.stability import classify as stability_class
 from krit_cli.numerics.derivatives import missing_jacobian
 from krit_cli.numerics.equilibria import continue_equilibrium
 from krit_cli.numerics.results import BranchStatus, ContinuationSettings, SpecialKind, Stability

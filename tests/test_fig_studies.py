@@ -303,10 +303,10 @@ def test_fig07_08_projections_and_period_vs_simulation(run_study, study, family,
 # ------------------------------------------------------------------------------------------ adapter
 
 
-def test_fighter_adapter_closed_loop_and_cache(tmp_path):
+def test_fighter_coefficient_outputs_closed_loop_and_cache(tmp_path):
     """The 13-state ``fighter`` takes the controls as inputs (actuator states): its C_l_eta, C_n_da and
     C_l_pw (pw_hat input) match direct differences of ``aero_coefficients_entry`` at the closed-loop
-    aero offset; a second process loads the adapter from the numba cache."""
+    aero offset; a second process loads the outputs function from the numba cache."""
     import subprocess
     import sys
     from types import SimpleNamespace
@@ -318,7 +318,7 @@ def test_fighter_adapter_closed_loop_and_cache(tmp_path):
 
     m = get_model("fighter")
     outs = model_outputs(m)
-    assert outs.source == "fighter adapter"
+    assert outs.source == "model"
     assert [q.name for q in outs.inputs] == ["alpha", "beta", "pw_hat", "q_hat", "rw_hat", "phi_s", "eta", "da", "dr"]
     study = SweepStudy(kind="sweep", name="cl", model="fighter", sweep={"variable": "alpha", "range": [20, 60], "points": 5},
                        point={"phi_s": -25.0, "da": 2.0},
@@ -347,8 +347,8 @@ def test_fighter_adapter_closed_loop_and_cache(tmp_path):
         assert res.column("C_n_da").values[i] == pytest.approx(cnda, rel=1e-6, abs=1e-9)
         assert res.column("C_l_pw").values[i] == pytest.approx(clpw, rel=1e-6, abs=1e-9)
         assert res.column("C_l").values[i] == pytest.approx(coeff(a, c0)[3], rel=1e-14, abs=1e-15)
-    code = ("from krit_cli.runners import _sweep_fighter as sf\n"
-            "d = sf.fighter_closed_outputs.stats\n"
+    code = ("from krit_cli.models import aircraft as ac\n"
+            "d = ac.fighter_closed_coefficients.stats\n"
             "print(sum(d.cache_hits.values()), sum(d.cache_misses.values()))\n")
     for _ in range(2):
         r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

@@ -475,6 +475,52 @@ def aero_coefficients_entry(state, controls, p, ao, out):
         out[i] = c[i]
 
 
+# Named model outputs for ``sweep`` studies (Model.extras["outputs"], contract in runners/sweep.py):
+# the coefficients of eq. (2.5) at beta' = 0 (no unsteady term, as in figure 1) as functions of the
+# non-dimensional inputs below and the controls (parameters, or actuator states in the closed loop).
+_ASYM_I = [q.name for q in PHYS].index("asym_at_beta0")
+_BASYM_I = [q.name for q in PHYS].index("beta_asymmetry")
+COEFFICIENT_NAMES = ("C_X", "C_Y", "C_Z", "C_l", "C_m", "C_n")
+COEFFICIENT_INPUTS = (
+    Quantity("alpha", "rad", "angle of attack", 25.0 * _DEG),
+    Quantity("beta", "rad", "sideslip", 0.0),
+    Quantity("pw_hat", "-", "non-dimensional wind-body roll rate p_w b/2V", 0.0),
+    Quantity("q_hat", "-", "non-dimensional pitch rate q cbar/2V", 0.0),
+    Quantity("rw_hat", "-", "non-dimensional wind-body yaw rate r_w b/2V", 0.0),
+)
+
+
+@njit(RHS_SIG, cache=True)
+def fighter_open_coefficients(u, p, out):
+    """Eq. (2.5), fighter_open: u = (alpha, beta, pw_hat, q_hat, rw_hat), controls p[0:4]."""
+    c = aero_coefficients(u[0], u[1], u[2], u[3], u[4], p[0], p[1], p[2], p[3], p, OPEN_AO,
+                          p[OPEN_PO + _ASYM_I], p[OPEN_PO + _BASYM_I])
+    for i in range(6):
+        out[i] = c[i]
+
+
+@njit(RHS_SIG, cache=True)
+def fighter_closed_coefficients(u, p, out):
+    """Eq. (2.5), fighter: u = (alpha, beta, pw_hat, q_hat, rw_hat, phi_s, eta, da, dr) (actuator states)."""
+    c = aero_coefficients(u[0], u[1], u[2], u[3], u[4], u[5], u[6], u[7], u[8], p, CLOSED_AO,
+                          p[CLOSED_PO + _ASYM_I], p[CLOSED_PO + _BASYM_I])
+    for i in range(6):
+        out[i] = c[i]
+
+
+@njit(RHS_SIG, cache=True)
+def fighter_rc_coefficients(u, p, out):
+    """Eq. (2.5), fighter_rollcoupling: u = (alpha, beta, pw_hat, q_hat, rw_hat), controls p[0:4]."""
+    c = aero_coefficients(u[0], u[1], u[2], u[3], u[4], p[0], p[1], p[2], p[3], p, RC_AO,
+                          p[RC_PO + _ASYM_I], p[RC_PO + _BASYM_I])
+    for i in range(6):
+        out[i] = c[i]
+
+
+def _coefficient_outputs(function, inputs=COEFFICIENT_INPUTS) -> dict:
+    return {"names": COEFFICIENT_NAMES, "units": ("-",) * 6, "function": function, "inputs": inputs}
+
+
 # ---------------------------------------------------------------------------------------------
 STATES8 = (
     Quantity("alpha", "rad", "angle of attack", 25.0 * _DEG),
@@ -509,7 +555,8 @@ def fighter_open() -> Model:
         parameters=OPEN_CONTROLS + PHYS + load_aero(),
         rhs=fighter_open_rhs,
         references=_REFS,
-        extras={"aero_offset": OPEN_AO, "phys_offset": OPEN_PO},
+        extras={"aero_offset": OPEN_AO, "phys_offset": OPEN_PO,
+                "outputs": _coefficient_outputs(fighter_open_coefficients)},
     )
 
 
@@ -525,7 +572,9 @@ def fighter() -> Model:
         parameters=CLOSED_PARAMS + PHYS + load_aero(),
         rhs=fighter_rhs,
         references=_REFS,
-        extras={"aero_offset": CLOSED_AO, "phys_offset": CLOSED_PO},
+        extras={"aero_offset": CLOSED_AO, "phys_offset": CLOSED_PO,
+                "outputs": _coefficient_outputs(fighter_closed_coefficients,
+                                                COEFFICIENT_INPUTS + ACTUATOR_STATES[:4])},
         limits=FIGHTER_LIMITS,
         limit_margins=fighter_limit_margins,
     )
@@ -544,5 +593,6 @@ def fighter_rollcoupling() -> Model:
         parameters=RC_PARAMS + PHYS + load_aero(),
         rhs=fighter_rollcoupling_rhs,
         references=_REFS + ("M. G. Goman et al., Prog. Aerospace Sci. 33 (1997) 539-586",),
-        extras={"aero_offset": RC_AO, "phys_offset": RC_PO},
+        extras={"aero_offset": RC_AO, "phys_offset": RC_PO,
+                "outputs": _coefficient_outputs(fighter_rc_coefficients)},
     )

@@ -3,7 +3,8 @@
 All in numba (cached). Notation: H(u) = F(x, p with p[k] = lambda), u = (x, lambda),
 DH = [A | F_lambda], A = dF/dx.
 
-* Stability class and Hopf test from the eigenvalues l_1..l_n of A. The Hopf test is
+* Hopf test from the eigenvalues l_1..l_n of A (their stability class is
+  :func:`krit_cli.numerics.stability.stability_class`, one rule for every solver). The Hopf test is
   ``sign(prod_{i<j} (l_i + l_j)) * min_{i<j} |l_i + l_j|`` (the eigenvalue form of the
   bialternate-product determinant det(2A (.) I), Govaerts 2000, sec. 4.4.2, rescaled so it
   neither overflows nor underflows; continuous, same zeros). A zero with the critical pair
@@ -41,37 +42,6 @@ from .signatures import C128_1D, F64_1D, JAC_TYPE, RHS_TYPE
 _EPS = np.finfo(np.float64).eps
 H2_STEP = _EPS ** (1.0 / 6.0)
 H3_STEP = _EPS ** (1.0 / 7.0)
-
-STAB_STABLE = 0
-STAB_APERIODIC = 1
-STAB_OSCILLATORY = 2
-STAB_MIXED = 3
-
-
-@njit(cache=True)
-def stability_class(ev):
-    """Stability code (results.Stability) of eigenvalues ``ev`` (complex)."""
-    scale = 1.0
-    for i in range(ev.shape[0]):
-        scale = max(scale, abs(ev[i]))
-    tol_re = 1e-12 * scale
-    n_real = 0
-    n_cplx = 0
-    for i in range(ev.shape[0]):
-        re = ev[i].real
-        if re > tol_re:
-            if abs(ev[i].imag) <= 1e-9 * max(1.0, abs(ev[i])):
-                n_real += 1
-            else:
-                n_cplx += 1
-    if n_real > 0 and n_cplx > 0:
-        return STAB_MIXED
-    if n_real > 0:
-        return STAB_APERIODIC
-    if n_cplx > 0:
-        return STAB_OSCILLATORY
-    return STAB_STABLE
-
 
 @njit(cache=True)
 def hopf_test(ev):

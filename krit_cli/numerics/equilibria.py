@@ -36,13 +36,13 @@ from .bifurcation import (
     first_lyapunov,
     hopf_test,
     param_column,
-    stability_class,
 )
 from .derivatives import jacobian
 from .linalg import eigvals_real, lu_det, lu_factor, lu_solve
 from .newton import newton_core
 from .results import Branch, BranchStatus, ContinuationSettings, SpecialKind, SpecialPoint
 from .signatures import C128_1D, C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
+from .stability import default_stability_tol, stability_class
 
 I64_2D = types.int64[:, ::1]
 
@@ -202,7 +202,7 @@ def _eig_tests(D, n, ev, Ac):
             Ac[i, j] = D[i, j]
     eigvals_real(Ac, ev)
     g, kappa = hopf_test(ev)
-    return stability_class(ev), g, kappa
+    return stability_class(ev, default_stability_tol(ev)), g, kappa
 
 
 @njit(cache=True)
@@ -975,11 +975,9 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
             # prepend the branch point itself
             A = _fx(funcs, bp.x, np.where(np.arange(len(pp)) == param_index, bp.param, pp))
             ev = np.linalg.eigvals(A).astype(np.complex128)
-            from .bifurcation import stability_class as _sc
-
             br.points = np.vstack([np.concatenate([bp.x, [bp.param]]), br.points])
             br.eigenvalues = np.vstack([ev, br.eigenvalues])
-            br.stability = np.concatenate([[int(_sc(ev))], br.stability])
+            br.stability = np.concatenate([[int(stability_class(ev, default_stability_tol(ev)))], br.stability])
             br.tangents = np.vstack([tan, br.tangents])
             br.test_values = np.vstack([br.test_values[:1], br.test_values])
             for s in br.special:

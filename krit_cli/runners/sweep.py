@@ -8,10 +8,10 @@ Output contract (what a model provides in ``Model.extras["outputs"]``)::
                                                #   f(u, p, out): out[k] = output k at inputs u, parameters p
      "inputs":   (Quantity(...), ...)}         # optional: the input vector u (default: the states, u = x)
 
-or the short tuple ``(names, units, function)`` (inputs = states). Without it, the built-in
-fighter models get an adapter around :func:`krit_cli.models.aircraft.aero_coefficients`
-(eq. 2.5 at beta' = 0; inputs alpha, beta, pw_hat = p_w b/2V, q_hat = q cbar/2V, rw_hat = r_w b/2V
-and, for the 13-state ``fighter``, the actuator positions), and any other model sweeps its
+or the short tuple ``(names, units, function)`` (inputs = states). The built-in fighter models
+declare their aerodynamic coefficients this way (:mod:`krit_cli.models.aircraft`: eq. 2.5 at
+beta' = 0; inputs alpha, beta, pw_hat = p_w b/2V, q_hat = q cbar/2V, rw_hat = r_w b/2V and, for
+the 13-state ``fighter``, the actuator positions). A model without outputs sweeps its
 right-hand side components ``f_<state>`` (u = x).
 
 The grid loop and the differences run in one numba kernel (:func:`sweep_kernel`, explicit
@@ -20,7 +20,6 @@ signature, cached); the function is passed typed as ``RHS_TYPE``. No file I/O.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -44,7 +43,7 @@ class ModelOutputs:
     units: tuple[str, ...]
     function: Callable
     inputs: tuple[Quantity, ...]
-    source: str  # "model", "fighter adapter" or "rhs"
+    source: str  # "model" (extras["outputs"]) or "rhs"
 
 
 # ----------------------------------------------------------------------------------------------
@@ -54,38 +53,6 @@ class ModelOutputs:
 def _rate_unit(unit: str) -> str:
     """Unit of dx/dt for a state of internal unit ``unit`` (the model's time unit is not declared)."""
     return {"rad": "rad/s", "rad/s": "rad/s^2", "-": "1/time"}.get(unit, f"{unit}/time")
-
-
-def _fighter_outputs(model) -> ModelOutputs | None:
-    """Adapter for the built-in fighter models (they expose only ``aero_coefficients_entry``)."""
-    if "aero_offset" not in (model.extras or {}):  # not an aircraft model: do not import the aircraft
-        return None
-    from ..models import aircraft as ac
-
-    fn = _FIGHTER_ADAPTERS().get(model.rhs)
-    if fn is None:
-        return None
-    deg = math.pi / 180.0
-    inputs = (
-        Quantity("alpha", "rad", "angle of attack", 25.0 * deg),
-        Quantity("beta", "rad", "sideslip", 0.0),
-        Quantity("pw_hat", "-", "non-dimensional wind-body roll rate p_w b/2V", 0.0),
-        Quantity("q_hat", "-", "non-dimensional pitch rate q cbar/2V", 0.0),
-        Quantity("rw_hat", "-", "non-dimensional wind-body yaw rate r_w b/2V", 0.0),
-    )
-    if model.rhs is ac.fighter_rhs:
-        inputs = inputs + tuple(ac.ACTUATOR_STATES[:4])  # controls are actuator states in the closed loop
-    names = ("C_X", "C_Y", "C_Z", "C_l", "C_m", "C_n")
-    return ModelOutputs(names, ("-",) * 6, fn, inputs, "fighter adapter")
-
-
-def _FIGHTER_ADAPTERS() -> dict:
-    """rhs of each built-in fighter model -> its outputs adapter (imports the aircraft lazily)."""
-    from ..models import aircraft as ac
-    from . import _sweep_fighter as sf
-
-    return {ac.fighter_open_rhs: sf.fighter_open_outputs, ac.fighter_rhs: sf.fighter_closed_outputs,
-            ac.fighter_rollcoupling_rhs: sf.fighter_rc_outputs}
 
 
 def model_outputs(model) -> ModelOutputs:
@@ -101,9 +68,6 @@ def model_outputs(model) -> ModelOutputs:
         if len(names) != len(units):
             raise ValueError(f"model '{model.name}': extras['outputs'] has {len(names)} names but {len(units)} units")
         return ModelOutputs(tuple(names), tuple(units), fn, inputs, "model")
-    fighter = _fighter_outputs(model)
-    if fighter is not None:
-        return fighter
     names = tuple(f"f_{q.name}" for q in model.states)
     units = tuple(_rate_unit(q.unit) for q in model.states)
     return ModelOutputs(names, units, model.rhs, tuple(model.states), "rhs")
