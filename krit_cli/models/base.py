@@ -180,3 +180,38 @@ class Model:
             J,
         )
         return J
+
+
+@dataclass(frozen=True)
+class ModelOutputs:
+    """Named outputs y = f(u, p) of a model; ``function`` has the RHS_SIG signature."""
+
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+    function: Callable
+    inputs: tuple[Quantity, ...]
+    source: str  # "model" (extras["outputs"]) or "rhs"
+
+
+def _rate_unit(unit: str) -> str:
+    """Unit of dx/dt for a state of internal unit ``unit`` (the model's time unit is not declared)."""
+    return {"rad": "rad/s", "rad/s": "rad/s^2", "-": "1/time"}.get(unit, f"{unit}/time")
+
+
+def model_outputs(model) -> ModelOutputs:
+    """The named outputs of ``model`` for ``sweep`` studies: ``Model.extras["outputs"]`` (contract in
+    :mod:`krit_cli.runners.sweep`), else the right-hand side components ``f_<state>``."""
+    spec = model.extras.get("outputs") if model.extras else None
+    if spec is not None:
+        if isinstance(spec, dict):
+            names, units, fn = spec["names"], spec["units"], spec["function"]
+            inputs = tuple(spec.get("inputs") or model.states)
+        else:
+            names, units, fn = spec
+            inputs = tuple(model.states)
+        if len(names) != len(units):
+            raise ValueError(f"model '{model.name}': extras['outputs'] has {len(names)} names but {len(units)} units")
+        return ModelOutputs(tuple(names), tuple(units), fn, inputs, "model")
+    names = tuple(f"f_{q.name}" for q in model.states)
+    units = tuple(_rate_unit(q.unit) for q in model.states)
+    return ModelOutputs(names, units, model.rhs, tuple(model.states), "rhs")

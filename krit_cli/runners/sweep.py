@@ -1,6 +1,7 @@
 """Runner of ``sweep`` studies: model outputs (and central-difference derivatives) on a 1-D grid.
 
-Output contract (what a model provides in ``Model.extras["outputs"]``)::
+Output contract (what a model provides in ``Model.extras["outputs"]``; read by
+:func:`krit_cli.models.base.model_outputs`)::
 
     {"names":    ("C_l", "C_n", ...),          # output names
      "units":    ("-", "-", ...),              # internal units (rad, rad/s, N, "-", ...)
@@ -22,55 +23,17 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from numba import njit, types
 
-from ..models.base import Quantity, to_interface, to_internal
+from ..models.base import ModelOutputs, Quantity, model_outputs, to_interface, to_internal  # noqa: F401
 from ..numerics.derivatives import FD_STEP
 from ..numerics.signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
 from . import Progress, no_progress, register_runner
 
 INPUT, PARAMETER = 0, 1
-
-
-@dataclass(frozen=True)
-class ModelOutputs:
-    """Named outputs y = f(u, p) of a model; ``function`` has the RHS_SIG signature."""
-
-    names: tuple[str, ...]
-    units: tuple[str, ...]
-    function: Callable
-    inputs: tuple[Quantity, ...]
-    source: str  # "model" (extras["outputs"]) or "rhs"
-
-
-# ----------------------------------------------------------------------------------------------
-# adapters
-
-
-def _rate_unit(unit: str) -> str:
-    """Unit of dx/dt for a state of internal unit ``unit`` (the model's time unit is not declared)."""
-    return {"rad": "rad/s", "rad/s": "rad/s^2", "-": "1/time"}.get(unit, f"{unit}/time")
-
-
-def model_outputs(model) -> ModelOutputs:
-    """The outputs of ``model`` (see the module docstring for the contract and the fallbacks)."""
-    spec = model.extras.get("outputs") if model.extras else None
-    if spec is not None:
-        if isinstance(spec, dict):
-            names, units, fn = spec["names"], spec["units"], spec["function"]
-            inputs = tuple(spec.get("inputs") or model.states)
-        else:
-            names, units, fn = spec
-            inputs = tuple(model.states)
-        if len(names) != len(units):
-            raise ValueError(f"model '{model.name}': extras['outputs'] has {len(names)} names but {len(units)} units")
-        return ModelOutputs(tuple(names), tuple(units), fn, inputs, "model")
-    names = tuple(f"f_{q.name}" for q in model.states)
-    units = tuple(_rate_unit(q.unit) for q in model.states)
-    return ModelOutputs(names, units, model.rhs, tuple(model.states), "rhs")
 
 
 # ----------------------------------------------------------------------------------------------

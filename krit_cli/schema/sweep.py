@@ -5,7 +5,7 @@ an equispaced grid; every other input and parameter stays at the fixed point. Op
 derivatives of outputs with respect to another input or parameter are central differences
 (e.g. C_l_beta = dC_l/dbeta at beta = 0, p_w = 0: figure 1 of Goman & Khramtsovsky 1998).
 
-The outputs and their inputs come from the model (contract in :mod:`krit_cli.runners.sweep`):
+The outputs and their inputs come from the model (contract in :mod:`krit_cli.runners.sweep`, read by :func:`krit_cli.models.base.model_outputs`):
 ``Model.extras["outputs"]``, the built-in fighter's aerodynamic coefficients, or else the
 right-hand side components ``f_<state>`` with the states as inputs.
 """
@@ -98,7 +98,7 @@ class SweepStudy(StudyBase):
         return cols
 
     def check(self, model) -> list[tuple[Loc, str]]:
-        from ..runners.sweep import model_outputs
+        from ..models.base import model_outputs
 
         errors = super().check(model)
         outs = model_outputs(model)
