@@ -3,10 +3,10 @@
 # equilibrium (zero rotation and sideslip) is oscillatory unstable between the Hopf points
 # H1 and H2; inside, the branch points P1, P2 (BP) shed the autorotational branches.
 # Line styles: solid stable, dashed aperiodically unstable, dash-dot oscillatory unstable.
-# The two autorotational branches from P1 (BP1) reach P2 (BP2) after about 1220 points each
-# (they form a loop P1 -> P2); max_points stops them there instead of going round the loop again,
-# and max_branches = 3 (the symmetric branch and the two from P1) keeps the same loop from being
-# traced a second time from P2 (overlaid dash-dot lines of different phase would look solid).
+# The autorotational branches from P1 (BP1), one per sideslip sign, reach P2 (BP2): together they
+# form a loop P1 -> P2 -> P1. A switched branch that reaches a branch point already switched at
+# stops there (status JOINED), and a start that lies on a computed branch is skipped, so each
+# arc of the loop is traced once.
 kind: continuation
 name: fig05_equilibria
 description: Built-in fighter (fighter_open), equilibria vs mean stabilator, da = dr = 0, asym_at_beta0 = 0 (paper figure 5).
@@ -25,8 +25,8 @@ continuation:
   direction: down
   ds: 0.01
   ds_max: 0.02
-  max_points: 1220
-branch_switching: {enabled: true, max_branches: 3}
+  max_points: 3000
+branch_switching: {enabled: true, max_branches: 10}
 start:
   state: {alpha: 24.0, beta: 0.0, p: 0.0, q: 0.0, r: 0.0, V: 80.0, theta: 10.0, phi: 0.0}
 plot:

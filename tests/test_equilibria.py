@@ -282,6 +282,36 @@ def test_branch_switching_deduplicates_transcritical():
     assert len(continue_with_branch_switching(m.funcs, starts[:1], p, 0, s, max_branches=3)) == 3
 
 
+@njit(RHS_SIG, cache=True)
+def _pitchfork_loop(x, p, out):
+    """x' = x (1 - mu^2 - x^2), y' = -y: the trivial branch x = 0 and the circle x^2 + mu^2 = 1,
+    which meet in two pitchforks at mu = -1 and mu = +1."""
+    out[0] = x[0] * (1.0 - p[0] * p[0] - x[0] * x[0])
+    out[1] = -x[1]
+
+
+def test_loop_between_two_branch_points_is_traced_once():
+    """Each half of the circle leaves the BP at mu = -1, reaches the BP at mu = +1 (already
+    switched at from the trivial branch) and stops there (JOINED); the directions queued at
+    mu = +1 are then on computed branches and skipped: 1 trivial + 2 half circles, however
+    large the budget, each on x^2 + mu^2 = 1 to 1e-10 and ending at mu = +1 to 1e-10."""
+    funcs = ModelFunctions(_pitchfork_loop, missing_jacobian, False)
+    s = ContinuationSettings(param_min=-2.0, param_max=2.0, ds=0.01, ds_max=0.05, max_points=5000)
+    branches = continue_with_branch_switching(funcs, [np.array([0.0, 0.0, -2.0])], np.array([-2.0]), 0, s,
+                                              both_directions=False, max_branches=20)
+    trivial = branches[0]
+    assert sorted(round(sp.param, 9) for sp in kinds(trivial, SpecialKind.BP)) == [-1.0, 1.0]
+    halves = branches[1:]
+    assert len(halves) == 2
+    assert sorted(np.sign(b.points[len(b.points) // 2, 0]) for b in halves) == [-1.0, 1.0]
+    for b in halves:
+        assert b.status == BranchStatus.JOINED and b.status.ok
+        P = b.points
+        np.testing.assert_allclose(P[:, 0] ** 2 + P[:, 2] ** 2, 1.0, atol=1e-10)
+        assert abs(P[0, 2] + 1.0) < 1e-10 and abs(P[-1, 2] - 1.0) < 1e-10 and abs(P[-1, 0]) < 1e-10
+        assert np.all(np.abs(P[:, 2]) <= 1.0 + 1e-10)  # no point beyond the joined branch point
+
+
 def test_start_exactly_on_branch_point_with_tangent():
     from krit_cli.numerics.equilibria import branch_directions
 

@@ -148,6 +148,13 @@ def test_fig05_hopf_and_branch_points_of_the_symmetric_branch(run_study):
     sym = {b for b in {r_["branch"] for r_ in rows}
            if max(abs(float(r_["beta [deg]"])) + abs(float(r_["p [deg/s]"])) for r_ in rows if r_["branch"] == b) < 1e-8}
     assert len(sym) == 1
+    # the autorotational loop P1 -> P2 -> P1: two arcs (one per sideslip sign), each traced once,
+    # each ending where it meets P2 (JOINED), within a budget of 10 branches and 3000 points
+    status = {r_["branch"]: r_["status"] for r_ in rows}
+    arcs = sorted(b for b in status if b not in sym)
+    assert len(arcs) == 2 and all(status[b] == "JOINED" for b in arcs)
+    beta_mid = [np.median([float(r_["beta [deg]"]) for r_ in rows if r_["branch"] == b]) for b in arcs]
+    assert sorted(np.sign(beta_mid)) == [-1.0, 1.0]
     b0 = sym.pop()
     br = [r_ for r_ in rows if r_["branch"] == b0]
     phi = _col(br, "phi_s [deg]")

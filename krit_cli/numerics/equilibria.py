@@ -911,8 +911,8 @@ def branch_directions(funcs, bp: SpecialPoint, p, param_index) -> list[np.ndarra
     return [np.vstack([u, t_new]), np.vstack([u, -t_new])]
 
 
-def _dist_to_branch(u, br: Branch) -> float:
-    P = br.points
+def _polyline_distance(u, P) -> float:
+    """Distance from u to the polyline through the rows of P."""
     if P.shape[0] == 1:
         return float(np.linalg.norm(P[0] - u))
     a = P[:-1]
@@ -922,6 +922,63 @@ def _dist_to_branch(u, br: Branch) -> float:
     tau = np.clip(np.einsum("ij,ij->i", u - a, d) / L2, 0.0, 1.0)
     c = a + tau[:, None] * d
     return float(np.min(np.linalg.norm(c - u, axis=1)))
+
+
+def _dist_to_branch(u, br: Branch) -> float:
+    return _polyline_distance(u, br.points)
+
+
+def _segment_distance(u, a, b) -> float:
+    """Distance from u to the segment [a, b]."""
+    d = b - a
+    L2 = float(d @ d)
+    t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, float((u - a) @ d) / L2))
+    return float(np.linalg.norm(a + t * d - u))
+
+
+def _stop_at_known_bp(br: Branch, known: list, queue: list, ds: float, funcs, p, param_index) -> None:
+    """Cut a switched branch where it reaches a branch point already switched at, when its
+    remainder leaves along one of the directions queued there (that remainder is then computed
+    once, as the branch switched at that point); the queued direction it arrived along is
+    dropped from ``queue``. Status JOINED.
+
+    The arrival is found geometrically (a step passing within ds/2 of the point), not through
+    the BP detection on this branch: at a pitchfork the switched branch turns sharply (it has a
+    fold there too), and its own BP location can fail. ``known``: [(u_BP, [(u, tangent), ...],
+    branch id)].
+    """
+    P = br.points
+    m = P.shape[0]
+    far = np.nonzero(np.linalg.norm(P - P[0], axis=1) > 3.0 * ds)[0]
+    if m < 3 or far.size == 0:
+        return
+    for i in range(int(far[0]), m - 1):
+        for u_bp, dirs, found_on in known:
+            if _segment_distance(u_bp, P[i], P[i + 1]) > 0.5 * ds:
+                continue
+            head = np.vstack([P[: i + 1], u_bp])
+            tail = np.vstack([u_bp, P[i + 1:]])
+            starts = [u + ds * t for u, t in dirs]
+            if not any(_polyline_distance(s, tail) < ds for s in starts):
+                continue
+            pl = np.array(p, dtype=np.float64)
+            pl[param_index] = u_bp[-1]
+            ev = np.linalg.eigvals(_fx(funcs, u_bp[:-1], pl)).astype(np.complex128)
+            br.points = head
+            br.eigenvalues = np.vstack([br.eigenvalues[: i + 1], ev])
+            br.stability = np.concatenate([br.stability[: i + 1], [int(stability_class(ev, default_stability_tol(ev)))]])
+            br.tangents = np.vstack([br.tangents[: i + 1], br.tangents[i : i + 1]])
+            br.test_values = np.vstack([br.test_values[: i + 1], br.test_values[i : i + 1]])
+            br.special = [q for q in br.special if q.index < i or (q.index == i and
+                          np.linalg.norm(np.append(q.x, q.param) - P[i]) <= np.linalg.norm(u_bp - P[i]))]
+            br.status = BranchStatus.JOINED
+            br.message = (f"ends at a branch point already switched at on branch {found_on}: its continuation "
+                          "beyond is the branch switched there")
+            covered = [j for j, s in enumerate(starts) if _polyline_distance(s, head) < ds]
+            for j in covered:
+                u, t = dirs[j]
+                queue[:] = [q for q in queue if not (q[0] is u and q[1] is t)]
+            return
 
 
 def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_index, settings: ContinuationSettings,
@@ -934,8 +991,12 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
     +tangent and, if ``both_directions``, -tangent). Each direction is its own Branch. At a
     branch point the new branch leaves from u_BP + ds t2 (t2 from :func:`branch_directions`,
     corrected onto the curve) in both directions; the BP itself is prepended as the first
-    point. Directions starting on an already computed branch and BPs already switched at
-    are skipped; at most ``max_branches`` branches are computed. Branch.parent / origin are set.
+    point. Directions starting on an already computed branch (tested on the predictor, then on
+    the first corrected points of a short probe) and BPs already switched at
+    are skipped; a switched branch that reaches a branch point already switched at stops there
+    (JOINED) when its remainder is one of the directions queued at that point, so a loop of
+    branches between two branch points is traced once; at most ``max_branches`` branches are
+    computed. Branch.parent / origin are set.
     If the budget stops the work with starts still pending, a sentence saying so is appended
     to ``notes`` (when given).
     """
@@ -955,6 +1016,7 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
             for sg in signs:
                 queue.append((s[0], sg * s[1], settings.direction, None, "start", None))
     seen_bps: list[np.ndarray] = []
+    known: list = []  # (u_BP, its directions, branch id): where a switched branch stops (JOINED)
     while queue and len(branches) < max_branches:
         u, tan, d, parent, origin, bp = queue.pop(0)
         n = len(u) - 1
@@ -967,6 +1029,15 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
         pl = pp.copy()
         pl[param_index] = u_start[n]
         st = replace(settings, direction=d)
+        if bp is not None and branches:
+            # a few steps first: a start that is on a computed branch once corrected is a duplicate
+            # (the predictor test above misses it where the branch turns sharply, e.g. at a pitchfork)
+            probe = continue_equilibrium(funcs, u_start[:n], pl, param_index, replace(st, max_points=8),
+                                         branch_id=len(branches), tangent=tan, param_name=param_name)
+            if probe.n_points > 1 and any(
+                max(_dist_to_branch(v, b) for v in probe.points[1:]) < 0.25 * settings.ds for b in branches
+            ):
+                continue
         br = continue_equilibrium(funcs, u_start[:n], pl, param_index, st, branch_id=len(branches),
                                   tangent=tan, param_name=param_name)
         br.parent = parent
@@ -982,6 +1053,7 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
             br.test_values = np.vstack([br.test_values[:1], br.test_values])
             for s in br.special:
                 s.index += 1
+            _stop_at_known_bp(br, known, queue, settings.ds, funcs, pp, param_index)
         branches.append(br)
         for s in br.special:
             if s.kind != SpecialKind.BP or not s.located:
@@ -990,7 +1062,9 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
             if any(np.linalg.norm(ub - v) <= 1e-6 * max(1.0, np.linalg.norm(ub)) for v in seen_bps):
                 continue
             seen_bps.append(ub)
-            for start in branch_directions(funcs, s, pp, param_index):
+            dirs = branch_directions(funcs, s, pp, param_index)
+            known.append((ub, [(start[0], start[1]) for start in dirs], br.id))
+            for start in dirs:
                 queue.append((start[0], start[1], d, br.id, f"BP of branch {br.id}", s))
     if queue and notes is not None:
         at = sorted({q[4] for q in queue})

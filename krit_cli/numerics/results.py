@@ -46,10 +46,11 @@ class BranchStatus(IntEnum):
     STEP_TOO_SMALL = 3  # corrector failed at the minimum step
     START_FAILED = 4  # Newton on the start point did not converge
     NONFINITE = 5  # NaN/inf in the right-hand side
+    JOINED = 6  # a switched branch reached a branch point already switched at (the rest is that BP's branch)
 
     @property
     def ok(self) -> bool:
-        return self in (BranchStatus.RANGE, BranchStatus.MAX_POINTS, BranchStatus.CLOSED)
+        return self in (BranchStatus.RANGE, BranchStatus.MAX_POINTS, BranchStatus.CLOSED, BranchStatus.JOINED)
 
 
 @dataclass
