@@ -1,0 +1,159 @@
+"""Files of a ``trim`` study: trims.csv (one row per demand: demand, status, every state and
+parameter that was solved for or fixed, stability and eigenvalues), trims.<fmt> (the unknowns
+against the varying demand; filled markers stable, open unstable, red crosses: no trim) when
+the demand has two rows or more, and manifest.json. Interface units (deg, deg/s)."""
+
+from __future__ import annotations
+
+import io
+import json
+
+import numpy as np
+
+from ..models.base import to_interface
+from ..numerics.results import Stability
+from . import register_report
+from .atomic import write_bytes_atomic, write_text_atomic
+from .common import csv_text
+from .common import manifest as manifest_frame
+
+DEMAND_UNITS = {"alpha": "deg", "gamma": "deg", "turn_rate": "deg/s"}
+
+
+def _num(v) -> str:
+    v = float(v)
+    return "" if np.isnan(v) else f"{v:.15g}"
+
+
+def interface_value(model, name: str, pt) -> float:
+    """A state or parameter of a trim point in its interface unit."""
+    if name in model.state_names:
+        i = model.state_index(name)
+        return float(to_interface(pt.x[i], model.states[i].unit))
+    k = model.param_index(name)
+    return float(to_interface(pt.p[k], model.parameters[k].unit))
+
+
+def _demand_label(model, key: str) -> str:
+    if key == "speed":
+        return f"speed [{model.states[model.state_index('V')].display_unit}]"
+    if key == "altitude":
+        return f"altitude [{model.parameters[model.param_index('altitude')].display_unit}]"
+    return f"{key} [{DEMAND_UNITS[key]}]"
+
+
+def _stability(code: int) -> str:
+    return Stability(code).label if 0 <= code <= 3 else "unknown"
+
+
+def _reported_names(result) -> list[str]:
+    """States first, then the parameters that were unknowns or fixed by the study."""
+    model, study = result.model, result.study
+    params = [q.name for q in model.parameters
+              if q.name in result.unknowns or q.name in study.trim.fixed or q.name in study.parameters
+              or q.group == "control"]
+    return model.state_names + [p for p in params if p not in model.state_names]
+
+
+def _label(model, name: str) -> str:
+    if name in model.state_names:
+        return model.states[model.state_index(name)].label()
+    return model.parameters[model.param_index(name)].label()
+
+
+def trims_table(result):
+    model = result.model
+    keys = [k for k in ("speed", "alpha", "altitude", "gamma", "turn_rate")
+            if any(pt.demand[k] is not None for pt in result.points)]
+    names = _reported_names(result)
+    n = model.n_states
+    header = ["point"] + [_demand_label(model, k) for k in keys] + ["status", "residual", "at_bounds"]
+    header += [_label(model, k) for k in names] + ["stability"]
+    header += [h for i in range(1, n + 1) for h in (f"Re(lambda{i})", f"Im(lambda{i})")] + ["message"]
+    rows = []
+    for i, pt in enumerate(result.points):
+        row = [i + 1] + ["" if pt.demand[k] is None else _num(pt.demand[k]) for k in keys]
+        row += [pt.status, _num(pt.residual), ";".join(pt.at_bounds)]
+        row += [_num(interface_value(model, k, pt)) for k in names]
+        row += [_stability(pt.stability)]
+        row += [c for e in pt.eigenvalues for c in (_num(e.real), _num(e.imag))]
+        row += [pt.message]
+        rows.append(row)
+    return header, rows
+
+
+def trims_figure(result) -> dict[str, bytes]:
+    """One panel per plotted quantity against the first varying demand."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    study, model = result.study, result.model
+    varying = study.demand.varying()
+    xkey = varying[0]
+    names = study.plot.quantities or result.unknowns
+    x = np.array([pt.demand[xkey] for pt in result.points], dtype=float)
+    fig, axes = plt.subplots(len(names), 1, figsize=(6.5, 1.9 * len(names) + 1.2), sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        y = np.array([interface_value(model, name, pt) for pt in result.points])
+        ok = np.array([pt.ok for pt in result.points])
+        stable = np.array([pt.ok and pt.stability == 0 for pt in result.points])
+        ax.plot(x[ok], y[ok], color="0.6", linewidth=0.8, zorder=1)
+        ax.plot(x[stable], y[stable], "o", color="black", markersize=4, linestyle="none", label="stable trim")
+        uns = ok & ~stable
+        ax.plot(x[uns], y[uns], "o", color="black", markerfacecolor="white", markersize=4, linestyle="none",
+                label="unstable trim")
+        if (~ok).any():
+            ax.plot(x[~ok], y[~ok], "X", color="red", markersize=8, linestyle="none", label="no trim (least squares)")
+        ax.set_ylabel(_label(model, name))
+        ax.grid(True, linewidth=0.3, alpha=0.5)
+    axes[-1, 0].set_xlabel(_demand_label(model, xkey))
+    axes[0, 0].legend(fontsize=7, loc="best", framealpha=0.85)
+    title = study.plot.title or study.name
+    n_bad = sum(not pt.ok for pt in result.points)
+    if n_bad:
+        title += f"  [{n_bad} demand(s) without trim]"
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    out = {}
+    for fmt in study.output.formats:
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=study.output.dpi)
+        out[fmt] = buf.getvalue()
+    plt.close(fig)
+    return out
+
+
+def manifest(result, meta: dict, files: list[str]) -> dict:
+    model = result.model
+    p0 = model.param_vector(result.study.parameters)
+    points = [{"demand": pt.demand, "status": pt.status, "ok": bool(pt.ok), "residual": pt.residual,
+               "at_bounds": pt.at_bounds, "stability": _stability(pt.stability), "message": pt.message,
+               "function_evaluations": pt.nfev,
+               "unknowns": {k: interface_value(model, k, pt) for k in result.unknowns}} for pt in result.points]
+    return manifest_frame(result, model, p0, meta, files, unknowns=result.unknowns, trims=points)
+
+
+@register_report("trim")
+def write(result, out_dir, meta: dict | None = None) -> list[str]:
+    """Write all files of a trim study into ``out_dir``; returns their names."""
+    import time
+
+    meta = dict(meta or {})
+    files = []
+    t0 = time.perf_counter()
+    header, rows = trims_table(result)
+    write_text_atomic(out_dir / "trims.csv", csv_text(header, rows))
+    files.append("trims.csv")
+    t1 = time.perf_counter()
+    if len(result.points) >= 2 and result.study.demand.varying():
+        for fmt, data in trims_figure(result).items():
+            write_bytes_atomic(out_dir / f"trims.{fmt}", data)
+            files.append(f"trims.{fmt}")
+    t2 = time.perf_counter()
+    meta.setdefault("timings", {})
+    meta["timings"] = {**meta["timings"], "tables": round(t1 - t0, 6), "figures": round(t2 - t1, 6)}
+    files.append("manifest.json")
+    write_text_atomic(out_dir / "manifest.json", json.dumps(manifest(result, meta, files), indent=2, default=str) + "\n")
+    return files

@@ -1,0 +1,125 @@
+"""Runner of ``trim`` studies: one :func:`krit_cli.numerics.trim.trim_flight` per demand row.
+
+Each row is solved from the study's guess, or (``trim.chain``) from the previous row's trim
+when that converged, so a table of speeds follows one trim branch. A row with no trim keeps its
+least-squares result and status, and is listed in ``failures``. The local stability of every
+trim comes from the eigenvalues of df/dx there. No file I/O.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..models.base import to_interface, to_internal
+from . import Progress, no_progress, register_runner
+
+
+@dataclass
+class TrimPoint:
+    """One demand row and its trim (internal units)."""
+
+    demand: dict  # interface units, as in the study
+    status: str  # numerics.trim.TrimStatus name
+    message: str
+    x: np.ndarray
+    p: np.ndarray
+    residual: float
+    at_bounds: list
+    eigenvalues: np.ndarray
+    stability: int
+    nfev: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "CONVERGED"
+
+
+@dataclass
+class TrimStudyResult:
+    study: Any
+    model: Any
+    unknowns: list[str]
+    points: list[TrimPoint] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    failures: list[str] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
+
+    def summary(self) -> str:
+        n_ok = sum(pt.ok for pt in self.points)
+        return f"{len(self.points)} demand(s), {n_ok} trimmed"
+
+
+def _unit(model, name: str) -> str:
+    if name in model.state_names:
+        return model.states[model.state_index(name)].unit
+    return model.parameters[model.param_index(name)].unit
+
+
+def _internal(model, values: dict) -> dict:
+    return {k: float(to_internal(float(v), _unit(model, k))) for k, v in values.items()}
+
+
+def _demand_text(demand: dict) -> str:
+    return ", ".join(f"{k} = {v:g}" for k, v in demand.items() if v is not None)
+
+
+@register_runner("trim")
+def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
+    """Trim every row of the study's demand table (see module docstring)."""
+    from ..numerics.stability import classify
+    from ..numerics.trim import trim_flight
+
+    study, model = loaded.study, loaded.model
+    d, t = study.demand, study.trim
+    free = study.unknowns(model)
+    result = TrimStudyResult(study, model, free)
+    base = model.param_vector(study.parameters)
+    fixed = _internal(model, t.fixed)
+    for k, q in enumerate(model.parameters):  # the study's parameters hold in every row
+        if q.name in study.parameters and q.name not in free and q.name not in fixed:
+            fixed[q.name] = float(base[k])
+    guess0 = _internal(model, t.guess)
+    bounds = {k: (float(to_internal(lo, _unit(model, k))), float(to_internal(hi, _unit(model, k))))
+              for k, (lo, hi) in t.bounds.items()}
+    deg = float(to_internal(1.0, "rad"))
+    v_unit = _unit(model, "V")
+    guess = dict(guess0)
+    n_rows = d.rows()
+    t0 = time.perf_counter()
+    for i in range(n_rows):
+        progress("trimming", i, n_rows)
+        row = d.row(i)
+        kw = dict(
+            speed=None if row["speed"] is None else float(to_internal(row["speed"], v_unit)),
+            alpha=None if row["alpha"] is None else row["alpha"] * deg,
+            altitude=None if row["altitude"] is None else float(row["altitude"]),
+            gamma=None if row["gamma"] is None else row["gamma"] * deg,
+            turn_rate=row["turn_rate"] * deg,
+        )
+        fx = {k: v for k, v in fixed.items() if not (k == "altitude" and kw["altitude"] is not None)}
+        r = trim_flight(model, free=free, fixed=fx, guess=guess, bounds=bounds, tol=t.tol, **kw)
+        eig = np.full(model.n_states, np.nan + 0j)
+        stab = -1
+        if np.all(np.isfinite(r.x)) and np.all(np.isfinite(r.p)):
+            eig = np.linalg.eigvals(model.jacobian(r.x, r.p)).astype(complex)
+            stab = classify(eig) if np.all(np.isfinite(eig)) else -1
+        pt = TrimPoint(row, r.status.name, r.message, r.x, r.p, float(r.residual), list(r.at_bounds), eig, stab,
+                       int(r.nfev))
+        result.points.append(pt)
+        if pt.ok:
+            if t.chain:
+                guess = {**guess0, **{k: float(v) for k, v in r.unknowns.items()}}
+        else:
+            result.failures.append(f"row {i + 1} ({_demand_text(row)}): no trim: {r.message}")
+    progress("trimming", n_rows, n_rows)
+    result.timings["trim"] = time.perf_counter() - t0
+    return result
+

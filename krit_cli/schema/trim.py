@@ -1,0 +1,150 @@
+"""Study kind ``trim``: steady flight (or a steady spin) of an aircraft model for demanded
+conditions, one trim per row of the demand table.
+
+The demand gives the speed (or alpha, for a spin), altitude, flight-path angle and the rate of
+rotation about the vertical (level turn rate, or a spin's coning rate); each may be a list, and
+the lists are taken row by row (scalars apply to every row). The unknowns (``free``) are solved
+so that every state derivative vanishes (Stevens & Lewis, *Aircraft Control and Simulation*,
+sec. 3.6; :func:`krit_cli.numerics.trim.trim_flight`). A demand with no trim is reported as such.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, Optional, Union
+
+from pydantic import Field, PositiveFloat
+
+from .common import Loc, StudyBase, Strict, unknown_name
+from .registry import register_study
+
+AIRCRAFT_STATES = ("alpha", "beta", "p", "q", "r", "V", "theta", "phi")
+Number = Union[float, list[float]]
+
+
+class DemandSpec(Strict):
+    """The demanded flight conditions; lists are zipped row by row, scalars broadcast."""
+
+    speed: Optional[Number] = Field(None, description="airspeed V [the model's unit of V]; or give alpha")
+    alpha: Optional[Number] = Field(None, description="angle of attack [deg] (e.g. a steady spin); or give speed")
+    altitude: Optional[Number] = Field(None, description="altitude [the model's unit] (default: the parameter value)")
+    gamma: Optional[Number] = Field(0.0, description="flight-path angle [deg]; null leaves it free (a spin)")
+    turn_rate: Number = Field(0.0, description="rate of rotation about the vertical [deg/s]: level turn or spin coning")
+
+    def rows(self) -> int:
+        lengths = [len(v) for v in self._values().values() if isinstance(v, list)]
+        return max(lengths) if lengths else 1
+
+    def _values(self) -> dict:
+        return {k: getattr(self, k) for k in ("speed", "alpha", "altitude", "gamma", "turn_rate")}
+
+    def row(self, i: int) -> dict:
+        """The demand of row ``i`` (interface units; None where not demanded)."""
+        return {k: (v[i] if isinstance(v, list) else v) for k, v in self._values().items()}
+
+    def varying(self) -> list[str]:
+        """Names of the demands that change from row to row."""
+        return [k for k, v in self._values().items() if isinstance(v, list) and len(set(v)) > 1]
+
+
+class TrimSettings(Strict):
+    free: Optional[list[str]] = Field(
+        None,
+        description="unknown states/parameters (default: alpha or V, theta, beta (phi in a turn), the other "
+        "states (actuators), and every parameter of group 'control' not in `fixed`)",
+    )
+    fixed: dict[str, float] = Field(default_factory=dict, description="name -> value held fixed [interface units]")
+    guess: dict[str, float] = Field(default_factory=dict, description="name -> start value of an unknown [interface units]")
+    bounds: dict[str, tuple[float, float]] = Field(
+        default_factory=dict, description="name -> [lower, upper] of an unknown [interface units]"
+    )
+    tol: PositiveFloat = Field(1e-10, description="a trim exists when max |residual| <= tol [internal units]")
+    chain: bool = Field(True, description="start each row from the previous row's trim (when it converged)")
+
+
+class TrimPlotSpec(Strict):
+    quantities: Optional[list[str]] = Field(
+        None, description="states/parameters plotted against the varying demand, one panel each (default: the unknowns)"
+    )
+    title: Optional[str] = Field(None, description="figure title (default: study name)")
+
+
+@register_study
+class TrimStudy(StudyBase):
+    """Steady flight or steady spins for a table of demanded conditions."""
+
+    kind: Literal["trim"] = "trim"
+    demand: DemandSpec
+    trim: TrimSettings = Field(default_factory=TrimSettings)
+    plot: TrimPlotSpec = Field(default_factory=TrimPlotSpec)
+
+    def default_free(self, model) -> list[str]:
+        """The unknowns when ``trim.free`` is not given (see its description)."""
+        d = self.demand
+        turning = any(v != 0.0 for v in (d.turn_rate if isinstance(d.turn_rate, list) else [d.turn_rate]))
+        fixed = set(self.trim.fixed)
+        free = ["alpha" if d.speed is not None else "V", "theta", "phi" if turning else "beta"]
+        free += [q.name for q in model.states if q.name not in AIRCRAFT_STATES]
+        free += [q.name for q in model.parameters if q.group == "control"]
+        return [k for k in free if k not in fixed]
+
+    def unknowns(self, model) -> list[str]:
+        return list(self.trim.free) if self.trim.free is not None else self.default_free(model)
+
+    def check(self, model) -> list[tuple[Loc, str]]:
+        errors = super().check(model)
+        states, params = model.state_names, model.param_names
+        missing = [s for s in AIRCRAFT_STATES if s not in states]
+        if missing:
+            errors.append((("model",), f"a trim needs an aircraft model with the states {', '.join(AIRCRAFT_STATES)}; "
+                                       f"model '{model.name}' lacks {', '.join(missing)}"))
+            return errors
+        d = self.demand
+        if (d.speed is None) == (d.alpha is None):
+            errors.append((("demand",), "give exactly one of speed (flight) or alpha (e.g. a steady spin)"))
+        lengths = {k: len(v) for k, v in d._values().items() if isinstance(v, list)}
+        if len(set(lengths.values())) > 1:
+            errors.append((("demand",), "the demand lists must have the same length, found "
+                                        + ", ".join(f"{k}: {n}" for k, n in lengths.items())))
+        if any(n == 0 for n in lengths.values()):
+            errors.append((("demand",), "a demand list is empty"))
+        if d.altitude is not None and "altitude" not in params:
+            errors.append((("demand", "altitude"), f"model '{model.name}' has no parameter 'altitude'"))
+        names = states + params
+        t = self.trim
+        for block in ("fixed", "guess", "bounds"):
+            for key in getattr(t, block):
+                if key not in names:
+                    errors.append((("trim", block, key), unknown_name("state or parameter", key, model.name, names),
+                                   "key"))
+        for i, key in enumerate(t.free or []):
+            if key not in names:
+                errors.append((("trim", "free", i), unknown_name("state or parameter", key, model.name, names)))
+        if errors:
+            return errors
+        free = self.unknowns(model)
+        for i, key in enumerate(free):
+            where = ("trim", "free", i) if t.free is not None else ("trim",)
+            if key in ("p", "q", "r"):
+                errors.append((where, f"{key} follows from demand.turn_rate and cannot be an unknown"))
+            elif key in t.fixed:
+                errors.append((where, f"{key} is both free and fixed"))
+            elif key == "V" and d.speed is not None or key == "alpha" and d.alpha is not None:
+                errors.append((where, f"{key} is demanded and cannot be an unknown"))
+        for key in t.guess:
+            if key not in free:
+                errors.append((("trim", "guess", key), f"guess for {key}, which is not an unknown ({', '.join(free)})",
+                               "key"))
+        for key, (lo, hi) in t.bounds.items():
+            if not lo < hi:
+                errors.append((("trim", "bounds", key), f"expected lower < upper, found [{lo:g}, {hi:g}]"))
+        n_eq = model.n_states - 2 + (1 if d.gamma is not None else 0)
+        if not errors and len(free) != n_eq:
+            errors.append((("trim", "free") if t.free is not None else ("trim",),
+                           f"{len(free)} unknowns ({', '.join(free)}) for {n_eq} equations (every state derivative "
+                           "but theta' and phi', which vanish by construction, plus the flight-path angle when "
+                           "demanded): free or fix quantities until they match"))
+        if self.plot.quantities:
+            for i, key in enumerate(self.plot.quantities):
+                if key not in names:
+                    errors.append((("plot", "quantities", i), unknown_name("state or parameter", key, model.name, names)))
+        return errors
