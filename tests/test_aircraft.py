@@ -91,6 +91,24 @@ def _bump(a, c, w):
     return math.exp(-(((a - c) / w) ** 2))
 
 
+def _window_ref(a, lo, hi):
+    """exp(1 - 1/(1 - d^2)) for |d| < 1, d = (2a - lo - hi)/(hi - lo); 0 outside (YAML comments)."""
+    d = (2 * a - lo - hi) / (hi - lo)
+    return math.exp(1 - 1 / (1 - d * d)) if d * d < 1 else 0.0
+
+
+def _plateau_ref(a, lo, hi, r):
+    """S((a - lo)/r) S((hi - a)/r), S(t) = e(t)/(e(t) + e(1 - t)) on (0, 1), e(t) = exp(-1/t) (YAML comments)."""
+    def S(t):
+        if t <= 0:
+            return 0.0
+        if t >= 1:
+            return 1.0
+        return math.exp(-1 / t) / (math.exp(-1 / t) + math.exp(-1 / (1 - t)))
+
+    return S((a - lo) / r) * S((hi - a) / r)
+
+
 def aero_reference(c, a, beta, pwb, qb, rwb, phs, eta, da, dr, asym, basym):
     """Eq. (2.5) with the forms documented in fighter_aero.yaml, written from the YAML comments."""
     sa, ca = math.sin(a), math.cos(a)
@@ -110,10 +128,16 @@ def aero_reference(c, a, beta, pwb, qb, rwb, phs, eta, da, dr, asym, basym):
     cnbeta += (c["cnbn1"] + c["cnbn1_a"] * T) * N1(beta, c["bet1"])
     for k in (2, 3, 4):
         cnbeta += (c[f"cnbn{k}"] + c[f"cnbn{k}_a"] * T) * N4(beta, c[f"bet{k}"])
+    Ws = _plateau_ref(a, c["sw_lo"], c["sw_hi"], c["sw_r"])
+    clbeta = (1 - Ws) * clbeta + Ws * c["clb_sw"]
+    cnbeta = (1 - Ws) * cnbeta + Ws * c["cnb_sw"]
     Bp = _bump(a, c["clp_c"], c["clp_w"])
     Bsp = _bump(a, c["as_c"], c["as_w"])
+    Wm = _window_ref(a, c["mw_lo"], c["mw_hi"]) * (phs - c["phi_m"])
     clpw = c["clp0"] + Bp * (c["clp_hi"] + c["clp_ph"] * (phs - c["phi_ref"])) + c["clp_sp"] * Bsp
     cnpw = c["cnp0"] + Bp * (c["cnp_hi"] + c["cnp_ph"] * (phs - c["phi_ref"])) + c["cnp_sp"] * Bsp
+    clpw = (1 - Ws) * clpw + Ws * c["clp_sw"] + c["clp_m"] * Wm
+    cnpw = (1 - Ws) * cnpw + Ws * (c["cnp_sw"] + c["cnp_sw3"] * pwb * pwb) + c["cnp_m"] * Wm
     clrw = c["clr0"] + c["clr_a"] * a + c["clr_hi"] * Bp
     cnrw = c["cnr0"] + c["cnr_a"] * a + c["cnr_hi"] * Bp
     Bas = asym * _bump(a, c["as_c"], c["as_w"])

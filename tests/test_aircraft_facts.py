@@ -281,6 +281,14 @@ def test_closed_loop_medium_orbit_survives_at_1_4():
 
 
 # ------------------------------------------------------------------ figure 4: steady spins (yaw asymmetry on)
+# Design values at phi_s = -25 deg (tools/tune_fighter_spin.py -25; docs/aircraft.md): per direction a white
+# (aperiodically unstable, pitch saddle) spin at lower alpha and the flat spin (black: stable) at higher alpha.
+SPINS_25 = {  # (direction, kind): (alpha deg, p_w b/2V)
+    ("left", "white"): (61.0649, -0.03168),
+    ("left", "flat"): (68.9284, -0.06372),
+    ("right", "white"): (61.4828, +0.02667),
+    ("right", "flat"): (70.0031, +0.07273),
+}
 
 
 def spin_state(z):
@@ -289,37 +297,239 @@ def spin_state(z):
     return np.array([a, b, -om * np.sin(th), om * np.sin(ph) * np.cos(th), om * np.cos(ph) * np.cos(th), V, th, ph])
 
 
-def find_spins(phi):
-    p = open_p(phi, asym_at_beta0=1.0)
+def coning(x):
+    a = x[0]
+    return ((x[2] * np.cos(a) + x[4] * np.sin(a)) * np.cos(x[1]) + x[3] * np.sin(x[1])) * 9.144 / (2 * x[5])
+
+
+def wrap(x):
+    y = np.array(x, dtype=float)
+    y[6:8] = (y[6:8] + np.pi) % (2 * np.pi) - np.pi
+    return y
+
+
+def find_spins(phi, asym=1.0):
+    """Own finder (scipy only): at each alpha of a 1 deg grid solve alpha', beta', p', r', V' = 0 for
+    (beta, Omega, V, theta, phi) from several seeds, then all 8 equations from each of those points."""
+    p = open_p(phi, asym_at_beta0=asym)
     found = []
-    for a0 in np.arange(55.0, 80.0, 2.5):
+    for a0 in np.arange(48.0, 86.0, 1.0):
+        a = a0 * DEG
         for sgn in (1.0, -1.0):
-            a = a0 * DEG
+            for om0 in (0.3, 0.6, 1.0, 1.5):
 
-            def res5(w):
-                d = f8(spin_state([a, *w]), p)
-                return [d[0], d[1], d[2], d[4], d[5]]
+                def res5(w):
+                    d = f8(spin_state([a, *w]), p)
+                    return [d[0], d[1], d[2], d[4], d[5]]
 
-            w, _, ier, _ = fsolve(res5, [0.0, 0.9 * sgn, 60.0, a - np.pi / 2, 0.0], full_output=True, xtol=1e-12)
-            if ier != 1 or np.max(np.abs(res5(w))) > 1e-8:
-                continue
-            z, _, ier, _ = fsolve(lambda v: f8(spin_state(v), p)[:6], np.array([a, *w]), full_output=True, xtol=1e-12)
-            x = spin_state(z)
-            if ier == 1 and np.max(np.abs(f8(x, p))) < 1e-8 and abs(z[2]) > 0.3 and abs(x[1]) < 0.6 and x[5] > 5:
-                if not any(np.allclose(x, y, atol=1e-6) for y in found):
+                w, _, ier, _ = fsolve(res5, [0.0, sgn * om0, 60.0, a - np.pi / 2, 0.0], full_output=True, xtol=1e-12)
+                if ier != 1 or np.max(np.abs(res5(w))) > 1e-8:
+                    continue
+                z, _, ier, _ = fsolve(lambda v: f8(spin_state(v), p)[:6], np.array([a, *w]), full_output=True,
+                                      xtol=1e-13)
+                x = wrap(spin_state(z))
+                if (ier == 1 and np.max(np.abs(f8(x, p))) < 1e-9 and abs(coning(x)) > 0.005 and abs(x[1]) < 30 * DEG
+                        and x[5] > 5 and not any(np.allclose(x[:6], y[:6], atol=1e-6) for y in found)):
                     found.append(x)
     return found, p
 
 
-def test_steady_spins_exist_in_one_direction_only():
-    spins, p = find_spins(-25.0)
-    assert len(spins) >= 1
-    for x in spins:
-        a, V = x[0], x[5]
-        pwb = ((x[2] * np.cos(a) + x[4] * np.sin(a)) * np.cos(x[1]) + x[3] * np.sin(x[1])) * 9.144 / (2 * V)
-        assert 55 * DEG < a < 75 * DEG
-        assert 0.04 < pwb < 0.09  # right spins only: the yaw asymmetry C_n_as > 0 selects the direction
-    # without the asymmetry there is no steady spin in this alpha range
-    p0 = open_p(-25.0, asym_at_beta0=0.0)
-    for x in spins:
-        assert np.max(np.abs(f8(x, p0))) > 1e-3
+def classify(x, p):
+    """'white' if a real eigenvalue is positive (aperiodic), else 'black' (stable or oscillatory)."""
+    ev = np.linalg.eigvals(jac(f8, x, p))
+    white = np.any((ev.real > 1e-9) & (np.abs(ev.imag) <= 1e-9))
+    return ("white" if white else "black"), max(ev.real)
+
+
+@pytest.fixture(scope="module")
+def spins25():
+    found, p = find_spins(-25.0)
+    return found, p
+
+
+def _match(found, alpha_deg, pwb):
+    hits = [x for x in found if abs(x[0] / DEG - alpha_deg) < 0.05 and abs(coning(x) - pwb) < 5e-4]
+    assert len(hits) == 1, (alpha_deg, pwb, [(x[0] / DEG, coning(x)) for x in found])
+    return hits[0]
+
+
+def test_flat_spin_is_the_black_point_at_the_higher_alpha(spins25):
+    found, p = spins25
+    # exactly the four design spins: per direction one white spin and, at higher alpha, the flat spin
+    assert len(found) == 4, [(x[0] / DEG, coning(x)) for x in found]
+    for side in ("left", "right"):
+        xw = _match(found, *SPINS_25[(side, "white")])
+        xf = _match(found, *SPINS_25[(side, "flat")])
+        kw, sw = classify(xw, p)
+        kf, sf = classify(xf, p)
+        assert kw == "white" and sw > 0.3  # pitch saddle (measured +1.166 left, +1.070 right)
+        assert kf == "black" and sf < -0.03  # the flat spin is stable (measured -0.0707 left, -0.0618 right)
+        assert xf[0] > xw[0] + 5 * DEG and xf[0] > 65 * DEG
+        assert abs(xf[1]) < 3 * DEG and abs(xf[7]) < 12 * DEG  # small sideslip, wings nearly level
+        assert np.sign(coning(xf)) == (1 if side == "right" else -1)
+
+
+def test_left_and_right_spins_differ_because_of_the_yaw_asymmetry(spins25):
+    found, p = spins25
+    xl, xr = _match(found, *SPINS_25[("left", "flat")]), _match(found, *SPINS_25[("right", "flat")])
+    assert abs(coning(xr)) - abs(coning(xl)) > 0.005  # measured 0.0727 vs 0.0637
+    assert xr[0] - xl[0] > 0.5 * DEG  # measured 70.00 vs 68.93 deg
+    # without C_n_as (asym_at_beta0 = 0) the spin region is mirror symmetric: left = mirror image of right
+    sym, _ = find_spins(-25.0, asym=0.0)
+    assert len(sym) == 4
+    mirror = np.array([1, -1, -1, 1, -1, 1, 1, -1])
+    for x in sym:
+        assert any(np.allclose(mirror * x, y, atol=1e-7) for y in sym if y is not x)
+
+
+@pytest.mark.slow
+def test_spin_enumeration_is_complete_along_the_roll_yaw_curves(spins25):
+    """Second method: krit continuation in cm0 (which enters only the pitch balance) traces the
+    roll/yaw-balance curves through the spins, folds included; every crossing of the nominal cm0
+    with |p_w b/2V| > 0.005 and |beta| < 30 deg is one of the four spins."""
+    from krit_cli.numerics.equilibria import continue_equilibrium
+    from krit_cli.numerics.results import ContinuationSettings
+
+    found, p = spins25
+    m = get_model("fighter_open")
+    k = m.param_index("cm0")
+    c0 = p[k]
+    seen = 0
+    for x in found:
+        for d in (1, -1):
+            st = ContinuationSettings(ds=0.002, ds_max=0.01, max_points=4000, param_min=c0 - 0.3, param_max=c0 + 0.3,
+                                      state_bound=500.0, direction=d)
+            br = continue_equilibrium(m.funcs, x, p, k, st, param_name="cm0")
+            P = br.points
+            for i in range(len(P) - 1):
+                if (P[i, -1] - c0) * (P[i + 1, -1] - c0) > 0 or P[i + 1, -1] == P[i, -1]:
+                    continue
+                t = (c0 - P[i, -1]) / (P[i + 1, -1] - P[i, -1])
+                z = fsolve(lambda v: f8(v, p), P[i, :-1] + t * (P[i + 1, :-1] - P[i, :-1]), xtol=1e-13)
+                z = wrap(z)
+                if np.max(np.abs(f8(z, p))) > 1e-9 or abs(coning(z)) < 0.005 or abs(z[1]) > 30 * DEG:
+                    continue
+                assert any(np.allclose(z[:6], y[:6], atol=1e-6) for y in found), (z[0] / DEG, coning(z))
+                seen += 1
+    assert seen >= 8  # every spin is met from its own two half-branches at least
+
+
+@pytest.mark.slow
+def test_stable_flat_spin_attracts_and_the_white_spin_repels(spins25):
+    found, p = spins25
+    for side in ("left", "right"):
+        xf = _match(found, *SPINS_25[(side, "flat")])
+        x0 = xf.copy()
+        x0[0] -= 2 * DEG
+        x0[1] += 2 * DEG
+        x0[2] *= 1.1
+        tr = rk4_open(x0, p, 0.01, 30000)  # 300 s
+        assert np.max(np.abs(wrap(tr[-1]) - xf)) < 1e-5  # measured 6.5e-11 (left), 8.5e-10 (right)
+        xw = _match(found, *SPINS_25[(side, "white")])
+        x0 = xw.copy()
+        x0[0] += 0.01 * DEG
+        tr = rk4_open(x0, p, 0.01, 3000)  # 30 s
+        assert np.max(np.abs(wrap(tr[-1])[:6] - xw[:6])) > 1e-2  # measured 3.07 and 2.66 (it leaves towards the flat spin)
+
+
+# ------------------------------------------------------------------ new terms: exactly zero where the other facts live
+
+
+def _aero(p, ao, alpha, beta, pwb, phs, asym=0.0):
+    from krit_cli.models.aircraft import aero_coefficients_entry
+
+    out = np.empty(6)
+    aero_coefficients_entry(np.array([alpha, beta, pwb, 0.0, 0.0, asym, 1.0]), np.array([phs, 0.0, 0.0, 0.0]), p, ao, out)
+    return out
+
+
+def test_spin_and_stabilator_terms_vanish_exactly_over_the_wing_rock_range():
+    """Alpha 20..57.5 deg holds every trim and orbit of figures 5-13 (measured 22.6..42.4 deg) and the
+    C_l_beta zero of figure 1 (57.1 deg): changing the spin-region (*_sw) and moderate-alpha (clp_m, cnp_m)
+    coefficients changes nothing there (bitwise)."""
+    m = get_model("fighter_open")
+    ao = m.extras["aero_offset"]
+    p = m.param_vector()
+    q = p.copy()
+    for name, v in (("clp_sw", 0.7), ("cnp_sw", -0.4), ("cnp_sw3", 13.0), ("clb_sw", -0.3), ("cnb_sw", 0.9),
+                    ("clp_m", -3.0), ("cnp_m", 2.0)):
+        q[m.param_index(name)] = v
+    rng = np.random.default_rng(3)
+    for a_deg in np.linspace(20.0, 57.5, 376):
+        for _ in range(3):
+            be, pwb, phs = rng.uniform(-0.3, 0.3), rng.uniform(-0.1, 0.1), rng.uniform(-35, 0) * DEG
+            assert np.array_equal(_aero(p, ao, a_deg * DEG, be, pwb, phs), _aero(q, ao, a_deg * DEG, be, pwb, phs))
+    # and they do act where they are meant to (so the comparison above can fail)
+    assert np.max(np.abs(_aero(p, ao, 65 * DEG, 0.05, 0.05, -0.4) - _aero(q, ao, 65 * DEG, 0.05, 0.05, -0.4))) > 1e-2
+    assert np.max(np.abs(_aero(p, ao, 10 * DEG, 0.0, 0.05, 0.0) - _aero(q, ao, 10 * DEG, 0.0, 0.05, 0.0))) > 1e-2
+
+
+# ------------------------------------------------------------------ C_l_pw, C_n_pw depend on the mean stabilator
+
+
+def _yaml_coefficients():
+    from importlib import resources
+
+    import yaml
+
+    data = yaml.safe_load(resources.files("krit_cli.data").joinpath("fighter_aero.yaml").read_text())["coefficients"]
+    return {k: float(v["value"]) * (DEG if v.get("unit") == "rad" else 1.0) for k, v in data.items()}
+
+
+@pytest.mark.parametrize("alpha_deg", [0.0, 5.92, 11.11, 16.29])
+def test_rotary_derivatives_depend_on_the_mean_stabilator(alpha_deg):
+    """d^2 C_(l,n) / d(p_w b/2V) d(phi_s) by central differences of aero_coefficients_entry equals
+    (clp_m, cnp_m) W_m(alpha), W_m = exp(1 - 1/(1 - d^2)), d = (2 alpha - mw_lo - mw_hi)/(mw_hi - mw_lo),
+    with the coefficients read from the YAML (alpha: the roll-coupling trims at phi_s = 0, -5, -10 deg)."""
+    c = _yaml_coefficients()
+    assert c["clp_m"] != 0.0 and c["cnp_m"] != 0.0
+    m = get_model("fighter_rollcoupling")
+    ao = m.extras["aero_offset"]
+    p = m.param_vector()
+    a = alpha_deg * DEG
+    d = (2 * a - c["mw_lo"] - c["mw_hi"]) / (c["mw_hi"] - c["mw_lo"])
+    W = math.exp(1 - 1 / (1 - d * d))
+    h, k = 1e-3, 1e-3
+    for phs in (-10 * DEG, -5 * DEG, 0.0):
+        mixed = (_aero(p, ao, a, 0.0, h, phs + k) - _aero(p, ao, a, 0.0, h, phs - k)
+                 - _aero(p, ao, a, 0.0, -h, phs + k) + _aero(p, ao, a, 0.0, -h, phs - k)) / (4 * h * k)
+        assert mixed[3] == pytest.approx(c["clp_m"] * W, rel=1e-6, abs=1e-9)
+        assert mixed[5] == pytest.approx(c["cnp_m"] * W, rel=1e-6, abs=1e-9)
+    # and C_l_pw itself: clp0 + clp_m W_m (phi_s - phi_m) at moderate alpha (B_p, B_as, W_s ~ 0 here)
+    pw = (_aero(p, ao, a, 0.0, h, 0.0) - _aero(p, ao, a, 0.0, -h, 0.0)) / (2 * h)
+    bp = math.exp(-(((a - c["clp_c"]) / c["clp_w"]) ** 2))
+    bas = math.exp(-(((a - c["as_c"]) / c["as_w"]) ** 2))
+    ref = c["clp0"] + bp * (c["clp_hi"] + c["clp_ph"] * (0.0 - c["phi_ref"])) + c["clp_sp"] * bas + c["clp_m"] * W * (0.0 - c["phi_m"])
+    assert pw[3] == pytest.approx(ref, rel=1e-8)
+
+
+def rollcoupling_roll_rate(phs_deg, da_deg, **over):
+    """Steady roll rate (deg/s) of fighter_rollcoupling (eq. 4.1) at the aileron da, by Newton continued
+    from da = 0 in 0.5 deg steps (own method; krit's continuation in tools/tune_fighter_rollcoupling.py)."""
+    m = get_model("fighter_rollcoupling")
+    p = m.param_vector({"phi_s": phs_deg})
+    for kk, v in over.items():
+        p[m.param_index(kk)] = v
+    f5 = lambda y, q: m.evaluate(y, q)  # noqa: E731
+    x = np.array([10 * DEG, 0, 0, 0, 0])
+    for da in np.linspace(0.0, da_deg, int(abs(da_deg) / 0.5) + 1):
+        p[m.param_index("da")] = da * DEG
+        for _ in range(30):  # Newton with the central-difference Jacobian
+            dx = np.linalg.solve(jac(f5, x, p), -f5(x, p))
+            x = x + dx
+            if np.max(np.abs(dx)) < 1e-13:
+                break
+        assert np.max(np.abs(f5(x, p))) < 1e-10
+    return x[2] / DEG
+
+
+def test_stabilator_changes_the_roll_rate_under_aileron():
+    # krit continuation in da (tools/tune_fighter_rollcoupling.py, branch crossings corrected by fsolve):
+    # da = -15 deg, phi_s = 0: 94.895 deg/s with the stabilator term, 73.244 without (less roll damping);
+    # phi_s = -10 deg: 45.257 with, 47.099 without; at phi_s = phi_m = -5 deg the term vanishes.
+    off = {"clp_m": 0.0, "cnp_m": 0.0}
+    assert rollcoupling_roll_rate(-5.0, -15.0) == pytest.approx(rollcoupling_roll_rate(-5.0, -15.0, **off), abs=1e-9)
+    assert rollcoupling_roll_rate(0.0, -15.0) == pytest.approx(94.895, abs=2e-3)
+    assert rollcoupling_roll_rate(0.0, -15.0, **off) == pytest.approx(73.244, abs=2e-3)
+    assert rollcoupling_roll_rate(-10.0, -15.0) == pytest.approx(45.257, abs=2e-3)
+    assert rollcoupling_roll_rate(-10.0, -15.0, **off) == pytest.approx(47.099, abs=2e-3)

@@ -106,7 +106,7 @@ coefficients:
   alpha_w: {value: 2.0, unit: rad, description: "width of the alpha step T(a) = tanh((a - alpha_ref)/alpha_w)"}
   # ---- asymmetry at beta = 0 (switch asym_at_beta0):  C_l_as = cl_as B_as(a), C_n_as = cn_as B_as(a)
   cl_as:  {value: 0.0,    description: "roll asymmetry amplitude"}
-  cn_as:  {value: 0.02,   description: "yaw asymmetry amplitude"}
+  cn_as:  {value: 0.004,  description: "yaw asymmetry amplitude"}
   as_c:   {value: 65.0,   unit: rad, description: "centre of the asymmetry bump"}
   as_w:   {value: 10.0,   unit: rad, description: "half-width of the asymmetry bump"}
   # ---- differential stabilator: C_l_eta(a, phi_s) = cle0 + cle_a a + cle_ph phi_s, same for C_n_eta
@@ -132,3 +132,26 @@ coefficients:
   clp_sp: {value: 0.28,    description: "C_l_pw change in the spin region"}
   cnp_sp: {value: -0.2,    description: "C_n_pw change in the spin region"}
   cm_sp:  {value: 0.3,    description: "C_m change (pitch-up) in the spin region"}
+  # ---- flat-spin region (rotary-balance data of the spin, tools/tune_fighter_spin.py).
+  #      W_s(a) = S((a - sw_lo)/sw_r) S((sw_hi - a)/sw_r), S the C-infinity step (S(t) = 0 for t <= 0,
+  #      1 for t >= 1, e(t)/(e(t) + e(1 - t)) between, e(t) = exp(-1/t)): EXACTLY 0 for a <= sw_lo
+  #      (the wing-rock range and the C_l_beta zero at 57.1 deg are untouched) and exactly 1 on [sw_lo + sw_r, sw_hi - sw_r].
+  #      C_l_pw = (1 - W_s) [C_l_pw above] + W_s clp_sw         (propelling roll balances the inertial roll moment)
+  #      C_n_pw = (1 - W_s) [C_n_pw above] + W_s (cnp_sw + cnp_sw3 (p_w b/2V)^2)   (yaw nonlinear in coning rate)
+  #      C_l_beta = (1 - W_s) [C_l_beta above] + W_s clb_sw,  C_n_beta = (1 - W_s) [C_n_beta above] + W_s cnb_sw
+  sw_lo:  {value: 57.5,   unit: rad, description: "lower end of the spin region (W_s = 0 below)"}
+  sw_hi:  {value: 120.0,  unit: rad, description: "upper end of the spin region (W_s = 0 above)"}
+  sw_r:   {value: 6.0,    unit: rad, description: "ramp width of the spin-region plateau W_s"}
+  clp_sw: {value: 0.025,  description: "C_l_pw in the spin region"}
+  cnp_sw: {value: 0.1,    description: "C_n_pw in the spin region at small coning rate"}
+  cnp_sw3: {value: -20.0, description: "C_n_pw per (p_w b/2V)^2 in the spin region"}
+  clb_sw: {value: 0.01,   description: "C_l_beta in the spin region (blended: (1 - W_s) C_l_beta + W_s clb_sw)"}
+  cnb_sw: {value: 0.2,    description: "C_n_beta in the spin region (blended: (1 - W_s) C_n_beta + W_s cnb_sw)"}
+  # ---- stabilator dependence of the rotary derivatives at moderate alpha (roll coupling), window
+  #      W_m = W(a; mw_lo, mw_hi), exactly zero over the wing-rock range:
+  #      C_l_pw += clp_m W_m(a) (phi_s - phi_m),  C_n_pw += cnp_m W_m(a) (phi_s - phi_m)
+  mw_lo:  {value: -10.0,  unit: rad, description: "lower end of the moderate-alpha window"}
+  mw_hi:  {value: 20.0,   unit: rad, description: "upper end of the moderate-alpha window"}
+  clp_m:  {value: 1.0,    description: "d C_l_pw / d phi_s at the window centre"}
+  cnp_m:  {value: 0.2,    description: "d C_n_pw / d phi_s at the window centre"}
+  phi_m:  {value: -5.0,   unit: rad, description: "reference mean stabilator of the moderate-alpha term"}

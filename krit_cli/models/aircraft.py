@@ -59,6 +59,8 @@ AERO_NAMES = (
     "cle0", "cle_a", "cle_ph", "cne0", "cne_a", "cne_ph",
     "clda0", "clda_a", "cnda0", "cnda_a", "k_da", "cldr0", "cldr_a", "cndr0", "cndr_a", "k_dr",
     "clp_sp", "cnp_sp", "cm_sp",
+    "sw_lo", "sw_hi", "sw_r", "clp_sw", "cnp_sw", "cnp_sw3", "clb_sw", "cnb_sw",
+    "mw_lo", "mw_hi", "clp_m", "cnp_m", "phi_m",
 )
 N_AERO = len(AERO_NAMES)
 AERO_CLD1 = AERO_NAMES.index("cld1")  # start of the unsteady block (cld1 .. rho4, alpha_ref, alpha_w)
@@ -177,8 +179,39 @@ def _aero_block(p, ao):
         p[ao + 64], p[ao + 65], p[ao + 66], p[ao + 67], p[ao + 68], p[ao + 69], p[ao + 70], p[ao + 71],
         p[ao + 72], p[ao + 73], p[ao + 74], p[ao + 75], p[ao + 76], p[ao + 77], p[ao + 78], p[ao + 79],
         p[ao + 80], p[ao + 81], p[ao + 82], p[ao + 83], p[ao + 84], p[ao + 85], p[ao + 86], p[ao + 87],
-        p[ao + 88], p[ao + 89], p[ao + 90], p[ao + 91], p[ao + 92], p[ao + 93], p[ao + 94],
+        p[ao + 88], p[ao + 89], p[ao + 90], p[ao + 91], p[ao + 92], p[ao + 93], p[ao + 94], p[ao + 95],
+        p[ao + 96], p[ao + 97], p[ao + 98], p[ao + 99], p[ao + 100], p[ao + 101], p[ao + 102], p[ao + 103],
+        p[ao + 104], p[ao + 105], p[ao + 106], p[ao + 107],
     )
+
+
+@njit(cache=True)
+def _window(a, lo, hi):
+    """Compact C-infinity bump exp(1 - 1/(1 - d^2)) for |d| < 1, d = (2a - lo - hi)/(hi - lo);
+    exactly 0 outside (lo, hi), 1 at the centre (the standard mollifier)."""
+    d = (2.0 * a - lo - hi) / (hi - lo)
+    d2 = d * d
+    if d2 >= 1.0:
+        return 0.0
+    return math.exp(1.0 - 1.0 / (1.0 - d2))
+
+
+@njit(cache=True)
+def _smooth_step(t):
+    """C-infinity step: 0 for t <= 0, 1 for t >= 1, e(t)/(e(t) + e(1 - t)) between, e(t) = exp(-1/t)."""
+    if t <= 0.0:
+        return 0.0
+    if t >= 1.0:
+        return 1.0
+    e0 = math.exp(-1.0 / t)
+    e1 = math.exp(-1.0 / (1.0 - t))
+    return e0 / (e0 + e1)
+
+
+@njit(cache=True)
+def _plateau(a, lo, hi, ramp):
+    """C-infinity plateau: exactly 0 outside (lo, hi), exactly 1 on [lo + ramp, hi - ramp]."""
+    return _smooth_step((a - lo) / ramp) * _smooth_step((hi - a) / ramp)
 
 
 @njit(cache=True)
@@ -203,12 +236,16 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
      cl_as, cn_as, as_c, as_w,
      cle0, cle_a, cle_ph, cne0, cne_a, cne_ph,
      clda0, clda_a, cnda0, cnda_a, k_da, cldr0, cldr_a, cndr0, cndr_a, k_dr,
-     clp_sp, cnp_sp, cm_sp) = _aero_block(p, ao)
+     clp_sp, cnp_sp, cm_sp,
+     sw_lo, sw_hi, sw_r, clp_sw, cnp_sw, cnp_sw3, clb_sw, cnb_sw,
+     mw_lo, mw_hi, clp_m, cnp_m, phi_m) = _aero_block(p, ao)
 
     # longitudinal
     cx = cx0 + cx_a * a + cx_a2 * a * a + cx_ph2 * phs * phs
     cz = -(cz_sc * sa * ca + cz_ss * sa * sa) + cz_ph * phs
     bsp = _bump(a, as_c, as_w)  # spin region (same bump as the asymmetry, not switched)
+    # flat-spin region: plateau W_s, exactly zero outside (sw_lo, sw_hi), exactly one between the ramps
+    wsp = _plateau(a, sw_lo, sw_hi, sw_r)
     cm = cm0 + cm_a * a + cm_a2 * a * a + cm_ph * phs + cm_sp * bsp + (cmq0 + cmq_a * a) * qb
 
     # controls with power loss at large deflection
@@ -224,11 +261,19 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
     cnbeta = (cnb0 + cnb_a * a + bn * (cnb_hi + basym * cnb_b1 * beta + cnb_b2 * beta * beta)
               + (cnbn1 + cnbn1_a * tstep) * _nsat(beta, bet1) + (cnbn2 + cnbn2_a * tstep) * _nsat4(beta, bet2)
               + (cnbn3 + cnbn3_a * tstep) * _nsat4(beta, bet3) + (cnbn4 + cnbn4_a * tstep) * _nsat4(beta, bet4))
+    # spin region: the static lateral derivatives blend into clb_sw, cnb_sw
+    clbeta = (1.0 - wsp) * clbeta + wsp * clb_sw
+    cnbeta = (1.0 - wsp) * cnbeta + wsp * cnb_sw
 
-    # rotary (coning) derivatives, depending on the mean stabilator
+    # rotary (coning) derivatives, depending on the mean stabilator (moderate-alpha window wm,
+    # exactly zero outside (mw_lo, mw_hi)) and, in the spin window, on |p_w b/2V| (rotary balance)
     bp = _bump(a, clp_c, clp_w)
-    clpw = clp0 + bp * (clp_hi + clp_ph * (phs - phi_ref)) + clp_sp * bsp
-    cnpw = cnp0 + bp * (cnp_hi + cnp_ph * (phs - phi_ref)) + cnp_sp * bsp
+    wm = _window(a, mw_lo, mw_hi) * (phs - phi_m)
+    # (in the spin region the rotary-balance values clp_sw, cnp_sw + cnp_sw3 pwb^2 are blended in with W_s)
+    clpw = ((1.0 - wsp) * (clp0 + bp * (clp_hi + clp_ph * (phs - phi_ref)) + clp_sp * bsp) + wsp * clp_sw
+            + clp_m * wm)
+    cnpw = ((1.0 - wsp) * (cnp0 + bp * (cnp_hi + cnp_ph * (phs - phi_ref)) + cnp_sp * bsp)
+            + wsp * (cnp_sw + cnp_sw3 * pwb * pwb) + cnp_m * wm)
 
     # wind-body yaw-rate derivatives, nonlinear in |r_w|
     clrw = clr0 + clr_a * a + clr_hi * bp
