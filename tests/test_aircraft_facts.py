@@ -318,7 +318,7 @@ def find_spins(phi, asym=1.0):
         for sgn in (1.0, -1.0):
             for om0 in (0.3, 0.6, 1.0, 1.5):
 
-                def res5(w):
+                def res5(w, a=a):
                     d = f8(spin_state([a, *w]), p)
                     return [d[0], d[1], d[2], d[4], d[5]]
 
@@ -370,7 +370,7 @@ def test_flat_spin_is_the_black_point_at_the_higher_alpha(spins25):
 
 
 def test_left_and_right_spins_differ_because_of_the_yaw_asymmetry(spins25):
-    found, p = spins25
+    found, _ = spins25
     xl, xr = _match(found, *SPINS_25[("left", "flat")]), _match(found, *SPINS_25[("right", "flat")])
     assert abs(coning(xr)) - abs(coning(xl)) > 0.005  # measured 0.0727 vs 0.0637
     assert xr[0] - xl[0] > 0.5 * DEG  # measured 70.00 vs 68.93 deg
@@ -510,7 +510,10 @@ def rollcoupling_roll_rate(phs_deg, da_deg, **over):
     p = m.param_vector({"phi_s": phs_deg})
     for kk, v in over.items():
         p[m.param_index(kk)] = v
-    f5 = lambda y, q: m.evaluate(y, q)  # noqa: E731
+
+    def f5(y, q):
+        return m.evaluate(y, q)
+
     x = np.array([10 * DEG, 0, 0, 0, 0])
     for da in np.linspace(0.0, da_deg, int(abs(da_deg) / 0.5) + 1):
         p[m.param_index("da")] = da * DEG

@@ -13,9 +13,9 @@ import numpy as np
 from scipy.optimize import fsolve
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from krit_cli.models import get_model  # noqa: E402
-from krit_cli.numerics.equilibria import continue_equilibrium  # noqa: E402
-from krit_cli.numerics.results import ContinuationSettings  # noqa: E402
+from krit_cli.models import get_model
+from krit_cli.numerics.equilibria import continue_equilibrium
+from krit_cli.numerics.results import ContinuationSettings
 
 DEG = math.pi / 180.0
 M5 = get_model("fighter_rollcoupling")

@@ -10,16 +10,18 @@
 2. krit cross-check: numerics.search.search_equilibria in a small box around each spin (solution
    and stability code), numerics.equilibria.continue_equilibrium of the flat spin in phi_s.
 3. Direct simulation (numerics.integrate, dopri5): a start near the stable flat spin converges to it.
-usage: python tools/tune_fighter_spin.py [phi_s_deg] [--krit] [name=value ...]
+4. --curves: the pitch-balance and roll/yaw-balance curves of figure 4a through each spin (krit
+   continuation in cn_as, which enters only the yaw moment, and in cm0, which enters only the pitch moment).
+usage: python tools/tune_fighter_spin.py [phi_s_deg] [--krit] [--curves] [name=value ...]
 """
-import math
 import sys
+from itertools import pairwise
 
 import numpy as np
 from scipy.optimize import fsolve
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from tune_fighter_lib import DEG, f8, jac_fd, open_model  # noqa: E402
+from tune_fighter_lib import DEG, f8, jac_fd, open_model
 
 M8 = open_model()
 B_SPAN = 9.144
@@ -71,13 +73,13 @@ def roll_yaw_curves(p, alpha_deg=(48.0, 88.0), step=0.5):
         sols = []
         for cv in curves:
             if i > 0 and cv[-1][0] == A[i - 1]:
-                w, _, ier, _ = fsolve(lambda w: _res5(a, w, p), cv[-1][1], full_output=True, xtol=1e-12)
+                w, _, ier, _ = fsolve(lambda w, a=a: _res5(a, w, p), cv[-1][1], full_output=True, xtol=1e-12)
                 if ier == 1 and _ok5(a, w, p):
                     cv.append((a, w, f8(spin_state([a, *w]), p)[3]))
                     sols.append(w)
         for sgn in (1.0, -1.0):
             for om0 in (0.3, 0.6, 1.0, 1.5, 2.2):
-                w, _, ier, _ = fsolve(lambda w: _res5(a, w, p), [0.0, sgn * om0, 60.0, a - np.pi / 2, 0.0],
+                w, _, ier, _ = fsolve(lambda w, a=a: _res5(a, w, p), [0.0, sgn * om0, 60.0, a - np.pi / 2, 0.0],
                                       full_output=True, xtol=1e-12)
                 if ier == 1 and _ok5(a, w, p) and not any(np.allclose(w, s, atol=1e-5) for s in sols):
                     sols.append(w)
@@ -95,7 +97,7 @@ def find_spins(p, alpha_deg=(48.0, 88.0), step=0.5):
     """Steady spins: list of (x, p_w b/2V, eigenvalues), sorted by direction then alpha."""
     out = []
     for cv in roll_yaw_curves(p, alpha_deg, step):
-        for (a0, w0, q0), (a1, w1, q1) in zip(cv[:-1], cv[1:]):
+        for (a0, w0, q0), (a1, w1, q1) in pairwise(cv):
             if q0 * q1 >= 0:
                 continue
             t = q0 / (q0 - q1)
@@ -109,6 +111,18 @@ def find_spins(p, alpha_deg=(48.0, 88.0), step=0.5):
             out.append((x, coning_rate(x), np.linalg.eigvals(jac_fd(f8, x, p))))
     out.sort(key=lambda s: (np.sign(s[1]), s[0][0]))
     return out
+
+
+def balance_curve(x, p, name, direction, span, max_points=4000):
+    """krit continuation of the equilibrium x in the coefficient ``name``: with cm0 (pitch only) the
+    roll/yaw-balance curve of figure 4a, with cn_as (yaw only) the pitch-balance curve."""
+    from krit_cli.numerics.equilibria import continue_equilibrium
+    from krit_cli.numerics.results import ContinuationSettings
+
+    k = M8.param_index(name)
+    st = ContinuationSettings(ds=0.002, ds_max=0.01, max_points=max_points, param_min=p[k] - span,
+                              param_max=p[k] + span, state_bound=500.0, direction=direction)
+    return continue_equilibrium(M8.funcs, x, p, k, st, param_name=name)
 
 
 def continue_in_cm0(x, p, direction, span=0.3, max_points=4000):
@@ -200,6 +214,23 @@ if __name__ == "__main__":
     spins, _ = find_spins_krit(p)
     for x, pwb, ev in spins:
         print(("right " if pwb > 0 else "left  ") + describe(x, pwb, ev))
+    if "--curves" in sys.argv:  # figure 4a: p_w b/2V where both balance curves through each flat spin cross alpha
+        for x, pwb, ev in spins:
+            if kind(ev) == "aperiodic":
+                continue  # the white spins lie on the same roll/yaw curve
+            for name, span in (("cm0", 0.3), ("cn_as", 0.5)):
+                for d in (-1, 1):
+                    P = balance_curve(x, p, name, d, span).points
+                    al = P[:, 0] / DEG
+                    pw = np.array([coning_rate(y) for y in P[:, :-1]])
+                    row = []
+                    for g in np.arange(56.0, 84.1, 2.0):
+                        hits = [pw[i] + (g - al[i]) / (al[i + 1] - al[i]) * (pw[i + 1] - pw[i])
+                                for i in range(len(al) - 1) if (al[i] - g) * (al[i + 1] - g) < 0]
+                        if hits:
+                            row.append(f"{g:.0f}:" + "/".join(f"{h:+.3f}" for h in hits))
+                    label = "roll/yaw (cm0 free)" if name == "cm0" else "pitch (cn_as free)"
+                    print(f"flat spin alpha={x[0]/DEG:5.2f}, {label}, direction {d:+d}: " + " ".join(row))
     if "--krit" in sys.argv:
         for x, pwb, ev in spins:
             res = krit_search(x, p)

@@ -68,7 +68,8 @@ coefficients:
   # ---- rotary derivatives (coning rate p_w b/2V), B_p(a) = bump(a; clp_c, clp_w):
   #      C_l_pw(a, phi_s) = clp0 + B_p(a) [clp_hi + clp_ph (phi_s - phi_ref)]
   #      C_n_pw(a, phi_s) = cnp0 + B_p(a) [cnp_hi + cnp_ph (phi_s - phi_ref)]
-  #      (+ clp_sp B_as(a), cnp_sp B_as(a) in the spin region, see the end of the file)
+  #      (+ clp_sp B_as(a), cnp_sp B_as(a); the flat-spin blend W_s and the moderate-alpha stabilator
+  #      term W_m (phi_s - phi_m), see the end of the file)
   clp0:   {value: -0.30,  description: "roll damping in coning, low alpha"}
   clp_hi: {value: 0.3,   description: "high-alpha propelling bump of C_l_pw"}
   clp_ph: {value: 0.0,    description: "dependence of the C_l_pw bump on mean stabilator"}
@@ -147,9 +148,12 @@ coefficients:
   cnp_sw3: {value: -20.0, description: "C_n_pw per (p_w b/2V)^2 in the spin region"}
   clb_sw: {value: 0.01,   description: "C_l_beta in the spin region (blended: (1 - W_s) C_l_beta + W_s clb_sw)"}
   cnb_sw: {value: 0.2,    description: "C_n_beta in the spin region (blended: (1 - W_s) C_n_beta + W_s cnb_sw)"}
-  # ---- stabilator dependence of the rotary derivatives at moderate alpha (roll coupling), window
-  #      W_m = W(a; mw_lo, mw_hi), exactly zero over the wing-rock range:
+  # ---- stabilator dependence of the rotary derivatives at moderate alpha (roll coupling, figure 3):
+  #      W_m(a) = exp(1 - 1/(1 - d^2)), d = (2a - mw_lo - mw_hi)/(mw_hi - mw_lo), for |d| < 1, EXACTLY 0
+  #      outside (mw_lo, mw_hi) (so the wing-rock range, alpha > 20 deg, is untouched):
   #      C_l_pw += clp_m W_m(a) (phi_s - phi_m),  C_n_pw += cnp_m W_m(a) (phi_s - phi_m)
+  #      (the horizontal-tail deflection changes the flow at the vertical tail, whose share of the
+  #      moments due to roll rate dominates at moderate alpha; the spin-region blend above does not apply here)
   mw_lo:  {value: -10.0,  unit: rad, description: "lower end of the moderate-alpha window"}
   mw_hi:  {value: 20.0,   unit: rad, description: "upper end of the moderate-alpha window"}
   clp_m:  {value: 1.0,    description: "d C_l_pw / d phi_s at the window centre"}
