@@ -132,3 +132,27 @@ demand: {{speed: 150.0}}
     line = path.read_text().splitlines().index(block) + 1
     assert message in r.output and f"{path}:{line}:" in r.output
     assert not (tmp_path / "out").exists()
+
+
+def test_spin_trim_returns_the_controls_of_the_flat_spin(cli, tmp_path):
+    """Second method: the stable left flat spin at phi_s = -25 deg, neutral aileron, found as an
+    equilibrium of the full model (tools/tune_fighter_spin.py, tests/test_aircraft_facts.py), has
+    alpha = 68.928 deg and a rotation of -50.442 deg/s about the vertical; trimming for that alpha
+    and rate (flight path free) returns phi_s = -25 deg and da = 0 to 1e-6 deg, and the trim is
+    an equilibrium of the model (stable, as the flat spin is)."""
+    from krit_cli.models import get_model
+
+    out = tmp_path / "spin"
+    r = cli("run", str(STUDIES / "fighter_spin_trims.yaml"), "--out", str(out))
+    assert r.exit_code == 0, r.output
+    rows = _rows(out / "trims.csv")
+    assert all(r_["status"] == "CONVERGED" for r_ in rows)
+    (flat,) = [r_ for r_ in rows if abs(float(r_["alpha [deg]"]) - 68.92843647582538) < 1e-9]
+    assert float(flat["phi_s [deg]"]) == pytest.approx(-25.0, abs=1e-6)
+    assert float(flat["da [deg]"]) == pytest.approx(0.0, abs=1e-6)
+    assert flat["stability"] == "stable"
+    m = get_model("fighter_open")
+    x, p = _state_and_params(m, flat)
+    assert np.max(np.abs(m.evaluate(x, p))) <= 1e-8
+    phi_s = [float(r_["phi_s [deg]"]) for r_ in rows]
+    assert all(a > b for a, b in zip(phi_s, phi_s[1:]))  # a flatter spin needs more pitch-up stabilator

@@ -118,7 +118,7 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
             if t.chain:
                 guess = {**guess0, **{k: float(v) for k, v in r.unknowns.items()}}
         else:
-            result.failures.append(f"row {i + 1} ({_demand_text(row)}): no trim: {r.message}")
+            result.failures.append(f"row {i + 1} ({_demand_text(row)}): {r.message}")
     progress("trimming", n_rows, n_rows)
     result.timings["trim"] = time.perf_counter() - t0
     return result
