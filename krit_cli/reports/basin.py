@@ -7,14 +7,12 @@ Coordinates in interface units (deg, deg/s for angles); times in s."""
 from __future__ import annotations
 
 import io
-import json
 
 import numpy as np
 
 from ..models.base import to_interface
 from . import register_report
-from .atomic import write_bytes_atomic, write_text_atomic
-from .common import csv_text
+from .common import ReportFiles
 from .common import manifest as manifest_frame
 
 SPECIAL_STYLE = {  # label: (colour, marker, legend text)
@@ -255,27 +253,12 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
 @register_report("basin")
 def write(result, out_dir, meta: dict | None = None) -> list[str]:
     """Write all files of a basin study into ``out_dir``; returns their names."""
-    import time
-
-    meta = dict(meta or {})
-    files = []
-    t0 = time.perf_counter()
+    out = ReportFiles(out_dir, meta)
     if result.map is not None:
-        header, rows = basin_table(result)
-        write_text_atomic(out_dir / "basin.csv", csv_text(header, rows))
-        files.append("basin.csv")
-    header, rows = attractor_rows(result)
-    write_text_atomic(out_dir / "attractors.csv", csv_text(header, rows))
-    files.append("attractors.csv")
-    t1 = time.perf_counter()
+        out.table("basin.csv", *basin_table(result))
+    out.table("attractors.csv", *attractor_rows(result))
+    out.lap("tables")
     if result.map is not None:
-        for fmt, data in basin_figure(result).items():
-            write_bytes_atomic(out_dir / f"basin.{fmt}", data)
-            files.append(f"basin.{fmt}")
-    t2 = time.perf_counter()
-    meta.setdefault("timings", {})
-    meta["timings"] = {**meta["timings"], "tables": round(t1 - t0, 6), "figures": round(t2 - t1, 6)}
-    files.append("manifest.json")
-    text = json.dumps(manifest(result, meta, files), indent=2, default=str) + "\n"
-    write_text_atomic(out_dir / "manifest.json", text)
-    return files
+        out.figure("basin", basin_figure(result))
+    out.lap("figures")
+    return out.finish(lambda meta, files: manifest(result, meta, files))

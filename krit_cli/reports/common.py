@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import platform
+import time
 
 import numpy as np
 
 from ..models.base import to_interface
+from .atomic import write_bytes_atomic, write_text_atomic
 
 
 def csv_text(header, rows) -> str:
@@ -50,3 +53,40 @@ def manifest(result, model, p, meta: dict, files: list[str], **sections) -> dict
         "files": files,
         "created_utc": meta.get("created_utc"),
     }
+
+
+class ReportFiles:
+    """The files of one report in ``out_dir``, each written atomically, in the order written;
+    ``lap(label)`` records the time since the previous lap, ``finish`` writes manifest.json last.
+
+    Every study kind's ``write`` is: tables, lap("tables"), figures, lap("figures"), finish.
+    """
+
+    def __init__(self, out_dir, meta: dict | None):
+        self.out_dir = out_dir
+        self.meta = dict(meta or {})
+        self.files: list[str] = []
+        self._laps: dict[str, float] = {}
+        self._t = time.perf_counter()
+
+    def table(self, name: str, header, rows) -> None:
+        write_text_atomic(self.out_dir / name, csv_text(header, rows))
+        self.files.append(name)
+
+    def figure(self, stem: str, data_by_format: dict[str, bytes]) -> None:
+        for fmt, data in data_by_format.items():
+            write_bytes_atomic(self.out_dir / f"{stem}.{fmt}", data)
+            self.files.append(f"{stem}.{fmt}")
+
+    def lap(self, label: str) -> None:
+        now = time.perf_counter()
+        self._laps[label] = round(now - self._t, 6)
+        self._t = now
+
+    def finish(self, manifest_of) -> list[str]:
+        """Write manifest.json from ``manifest_of(meta, files)``; returns the names of all files."""
+        self.meta["timings"] = {**self.meta.get("timings", {}), **self._laps}
+        self.files.append("manifest.json")
+        text = json.dumps(manifest_of(self.meta, self.files), indent=2, default=str) + "\n"
+        write_text_atomic(self.out_dir / "manifest.json", text)
+        return self.files

@@ -5,15 +5,13 @@ orbit_projections_<family>.<fmt>."""
 
 from __future__ import annotations
 
-import json
 
 import numpy as np
 
 from ..models.base import to_interface
 from ..numerics.results import SpecialKind, Stability
 from . import register_report
-from .atomic import write_bytes_atomic, write_text_atomic
-from .common import csv_text
+from .common import ReportFiles
 from .common import manifest as manifest_frame
 
 REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM)
@@ -464,40 +462,19 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
 @register_report("continuation")
 def write(result, out_dir, meta: dict | None = None) -> list[str]:
     """Write all files of a continuation study into ``out_dir``; returns their names."""
-    import time
-
-    meta = dict(meta or {})
-    files = []
-    t0 = time.perf_counter()
-    header, rows = branches_table(result)
-    write_text_atomic(out_dir / "branches.csv", csv_text(header, rows))
-    files.append("branches.csv")
-    header, rows = special_table(result)
-    write_text_atomic(out_dir / "special_points.csv", csv_text(header, rows))
-    files.append("special_points.csv")
+    out = ReportFiles(out_dir, meta)
+    out.table("branches.csv", *branches_table(result))
+    out.table("special_points.csv", *special_table(result))
     if result.search is not None:
-        header, rows = search_table(result)
-        write_text_atomic(out_dir / "search.csv", csv_text(header, rows))
-        files.append("search.csv")
+        out.table("search.csv", *search_table(result))
     if result.orbit_settings is not None:
-        for name, table in (("orbits.csv", orbits_table), ("orbit_special_points.csv", orbit_special_table),
-                            ("orbit_profiles.csv", orbit_profiles_table)):
-            header, rows = table(result)
-            write_text_atomic(out_dir / name, csv_text(header, rows))
-            files.append(name)
-    t1 = time.perf_counter()
-    for fmt, data in _figure(result).items():
-        write_bytes_atomic(out_dir / f"diagram.{fmt}", data)
-        files.append(f"diagram.{fmt}")
+        out.table("orbits.csv", *orbits_table(result))
+        out.table("orbit_special_points.csv", *orbit_special_table(result))
+        out.table("orbit_profiles.csv", *orbit_profiles_table(result))
+    out.lap("tables")
+    out.figure("diagram", _figure(result))
     if result.orbit_settings is not None:
         for fam_name, figs in _projection_figures(result).items():
-            for fmt, data in figs.items():
-                fname = f"orbit_projections_{fam_name}.{fmt}"
-                write_bytes_atomic(out_dir / fname, data)
-                files.append(fname)
-    t2 = time.perf_counter()
-    meta.setdefault("timings", {})
-    meta["timings"] = {**meta["timings"], "tables": round(t1 - t0, 6), "figure": round(t2 - t1, 6)}
-    files.append("manifest.json")
-    write_text_atomic(out_dir / "manifest.json", json.dumps(manifest(result, meta, files), indent=2, default=str) + "\n")
-    return files
+            out.figure(f"orbit_projections_{fam_name}", figs)
+    out.lap("figure")
+    return out.finish(lambda meta, files: manifest(result, meta, files))

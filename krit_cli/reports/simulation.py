@@ -6,14 +6,12 @@ interface units (deg, deg/s for angles); time in s."""
 from __future__ import annotations
 
 import io
-import json
 
 import numpy as np
 
 from ..models.base import to_interface
 from . import register_report
-from .atomic import write_bytes_atomic, write_text_atomic
-from .common import csv_text
+from .common import ReportFiles
 from .common import manifest as manifest_frame
 
 
@@ -198,28 +196,12 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
 @register_report("simulation")
 def write(result, out_dir, meta: dict | None = None) -> list[str]:
     """Write all files of a simulation study into ``out_dir``; returns their names."""
-    import time
-
-    meta = dict(meta or {})
-    files = []
-    t0 = time.perf_counter()
-    header, rows = time_histories_table(result)
-    write_text_atomic(out_dir / "time_histories.csv", csv_text(header, rows))
-    files.append("time_histories.csv")
-    header, rows = summary_table(result)
-    write_text_atomic(out_dir / "summary.csv", csv_text(header, rows))
-    files.append("summary.csv")
-    t1 = time.perf_counter()
-    for fmt, data in time_histories_figure(result).items():
-        write_bytes_atomic(out_dir / f"time_histories.{fmt}", data)
-        files.append(f"time_histories.{fmt}")
+    out = ReportFiles(out_dir, meta)
+    out.table("time_histories.csv", *time_histories_table(result))
+    out.table("summary.csv", *summary_table(result))
+    out.lap("tables")
+    out.figure("time_histories", time_histories_figure(result))
     if result.study.plot.phase:
-        for fmt, data in phase_figure(result).items():
-            write_bytes_atomic(out_dir / f"phase.{fmt}", data)
-            files.append(f"phase.{fmt}")
-    t2 = time.perf_counter()
-    meta.setdefault("timings", {})
-    meta["timings"] = {**meta["timings"], "tables": round(t1 - t0, 6), "figures": round(t2 - t1, 6)}
-    files.append("manifest.json")
-    write_text_atomic(out_dir / "manifest.json", json.dumps(manifest(result, meta, files), indent=2, default=str) + "\n")
-    return files
+        out.figure("phase", phase_figure(result))
+    out.lap("figures")
+    return out.finish(lambda meta, files: manifest(result, meta, files))

@@ -5,15 +5,13 @@ style of figure 1 of Goman & Khramtsovsky 1998) and manifest.json."""
 
 from __future__ import annotations
 
-import csv
 import io
-import json
 
 import numpy as np
 
 from ..models.base import to_interface
 from . import register_report
-from .atomic import write_bytes_atomic, write_text_atomic
+from .common import ReportFiles
 from .common import manifest as manifest_frame
 
 
@@ -111,24 +109,9 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
 @register_report("sweep")
 def write(result, out_dir, meta: dict | None = None) -> list[str]:
     """Write sweep.csv, sweep.<fmt> and manifest.json into ``out_dir``; returns their names."""
-    import time
-
-    meta = dict(meta or {})
-    files = []
-    t0 = time.perf_counter()
-    header, rows = sweep_table(result)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(rows)
-    write_text_atomic(out_dir / "sweep.csv", buf.getvalue())
-    files.append("sweep.csv")
-    t1 = time.perf_counter()
-    for fmt, data in sweep_figure(result).items():
-        write_bytes_atomic(out_dir / f"sweep.{fmt}", data)
-        files.append(f"sweep.{fmt}")
-    t2 = time.perf_counter()
-    meta["timings"] = {**meta.get("timings", {}), "tables": round(t1 - t0, 6), "figures": round(t2 - t1, 6)}
-    files.append("manifest.json")
-    write_text_atomic(out_dir / "manifest.json", json.dumps(manifest(result, meta, files), indent=2, default=str) + "\n")
-    return files
+    out = ReportFiles(out_dir, meta)
+    out.table("sweep.csv", *sweep_table(result))
+    out.lap("tables")
+    out.figure("sweep", sweep_figure(result))
+    out.lap("figures")
+    return out.finish(lambda meta, files: manifest(result, meta, files))

@@ -6,15 +6,13 @@ the demand has two rows or more, and manifest.json. Interface units (deg, deg/s)
 from __future__ import annotations
 
 import io
-import json
 
 import numpy as np
 
 from ..models.base import to_interface
 from ..numerics.results import Stability
 from . import register_report
-from .atomic import write_bytes_atomic, write_text_atomic
-from .common import csv_text
+from .common import ReportFiles
 from .common import manifest as manifest_frame
 
 DEMAND_UNITS = {"alpha": "deg", "gamma": "deg", "turn_rate": "deg/s"}
@@ -138,22 +136,10 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
 @register_report("trim")
 def write(result, out_dir, meta: dict | None = None) -> list[str]:
     """Write all files of a trim study into ``out_dir``; returns their names."""
-    import time
-
-    meta = dict(meta or {})
-    files = []
-    t0 = time.perf_counter()
-    header, rows = trims_table(result)
-    write_text_atomic(out_dir / "trims.csv", csv_text(header, rows))
-    files.append("trims.csv")
-    t1 = time.perf_counter()
+    out = ReportFiles(out_dir, meta)
+    out.table("trims.csv", *trims_table(result))
+    out.lap("tables")
     if len(result.points) >= 2 and result.study.demand.varying():
-        for fmt, data in trims_figure(result).items():
-            write_bytes_atomic(out_dir / f"trims.{fmt}", data)
-            files.append(f"trims.{fmt}")
-    t2 = time.perf_counter()
-    meta.setdefault("timings", {})
-    meta["timings"] = {**meta["timings"], "tables": round(t1 - t0, 6), "figures": round(t2 - t1, 6)}
-    files.append("manifest.json")
-    write_text_atomic(out_dir / "manifest.json", json.dumps(manifest(result, meta, files), indent=2, default=str) + "\n")
-    return files
+        out.figure("trims", trims_figure(result))
+    out.lap("figures")
+    return out.finish(lambda meta, files: manifest(result, meta, files))

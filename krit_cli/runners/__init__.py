@@ -9,9 +9,24 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+from dataclasses import dataclass, field
 from typing import Callable
 
 Progress = Callable[[str, int, int], None]
+
+
+@dataclass(kw_only=True)
+class StudyResult:
+    """What every runner's result carries besides its own data: ``failures`` (numerical
+    failures: the CLI exits 1 after writing the report), ``warnings`` and ``timings`` [s]."""
+
+    warnings: list[str] = field(default_factory=list)
+    failures: list[str] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
 
 _RUNNERS: dict[str, Callable] = {}
 _discovered = False

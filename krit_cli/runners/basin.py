@@ -16,11 +16,11 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_interface, to_internal
-from . import Progress, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner
 
 
 @dataclass
-class BasinResult:
+class BasinResult(StudyResult):
     study: Any
     model: Any
     p: np.ndarray
@@ -31,13 +31,6 @@ class BasinResult:
     map: Any = None
     discovery: Any = None
     reference_equilibrium: np.ndarray | None = None
-    warnings: list[str] = field(default_factory=list)
-    failures: list[str] = field(default_factory=list)
-    timings: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def ok(self) -> bool:
-        return not self.failures
 
     def label_name(self, label: int) -> str:
         from ..numerics.basins import LABEL_NAMES

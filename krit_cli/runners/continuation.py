@@ -17,7 +17,7 @@ import numpy as np
 
 from ..models.base import interface_unit, to_interface, to_internal
 from ..numerics.results import Branch, ContinuationSettings, SpecialPoint
-from . import Progress, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner
 
 
 @dataclass
@@ -44,7 +44,7 @@ class OrbitFamily:
 
 
 @dataclass
-class ContinuationResult:
+class ContinuationResult(StudyResult):
     study: Any
     model: Any
     p: np.ndarray  # parameter vector at the start (internal units)
@@ -53,9 +53,6 @@ class ContinuationResult:
     starts: list[StartInfo] = field(default_factory=list)
     branches: list[Branch] = field(default_factory=list)
     search: Any = None  # numerics.search.SearchResult when a search ran
-    warnings: list[str] = field(default_factory=list)
-    failures: list[str] = field(default_factory=list)
-    timings: dict[str, float] = field(default_factory=dict)
     orbit_families: list[OrbitFamily] = field(default_factory=list)
     orbit_settings: Any = None  # numerics.orbits.OrbitSettings when an orbits block ran
     limit_margins: dict = field(default_factory=dict)  # branch id -> (m, n_limits) margins (internal units)
@@ -68,10 +65,6 @@ class ContinuationResult:
     @property
     def special_points(self) -> list[SpecialPoint]:
         return [sp for b in self.branches for sp in b.special]
-
-    @property
-    def ok(self) -> bool:
-        return not self.failures
 
     def summary(self) -> str:
         """One line for the terminal: branches, points, special points by type."""

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_interface, to_internal
-from . import Progress, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner
 
 NO_EQUILIBRIUM = "NO_EQUILIBRIUM"
 
@@ -58,17 +58,10 @@ class CaseResult:
 
 
 @dataclass
-class SimulationResult:
+class SimulationResult(StudyResult):
     study: Any
     model: Any
     cases: list[CaseResult] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
-    failures: list[str] = field(default_factory=list)
-    timings: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def ok(self) -> bool:
-        return not self.failures
 
     def summary(self) -> str:
         n_ok = sum(c.ok for c in self.cases)

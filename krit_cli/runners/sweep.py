@@ -31,7 +31,7 @@ from numba import njit, types
 from ..models.base import ModelOutputs, Quantity, model_outputs, to_interface, to_internal  # noqa: F401
 from ..numerics.derivatives import FD_STEP
 from ..numerics.signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
-from . import Progress, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner
 
 INPUT, PARAMETER = 0, 1
 
@@ -121,7 +121,7 @@ class Column:
 
 
 @dataclass
-class SweepResult:
+class SweepResult(StudyResult):
     study: Any
     model: Any
     outputs: ModelOutputs
@@ -132,13 +132,6 @@ class SweepResult:
     p0: np.ndarray
     columns: list[Column] = field(default_factory=list)
     regions: list[tuple[float, float]] = field(default_factory=list)  # shaded intervals [interface unit]
-    warnings: list[str] = field(default_factory=list)
-    failures: list[str] = field(default_factory=list)
-    timings: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def ok(self) -> bool:
-        return not self.failures
 
     def column(self, name: str) -> Column:
         for c in self.columns:

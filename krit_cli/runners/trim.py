@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from ..models.base import to_interface, to_internal
-from . import Progress, no_progress, register_runner
+from ..models.base import to_internal
+from . import Progress, StudyResult, no_progress, register_runner
 
 
 @dataclass
@@ -39,18 +39,11 @@ class TrimPoint:
 
 
 @dataclass
-class TrimStudyResult:
+class TrimStudyResult(StudyResult):
     study: Any
     model: Any
     unknowns: list[str]
     points: list[TrimPoint] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
-    failures: list[str] = field(default_factory=list)
-    timings: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def ok(self) -> bool:
-        return not self.failures
 
     def summary(self) -> str:
         n_ok = sum(pt.ok for pt in self.points)
