@@ -345,3 +345,28 @@ def test_second_process_loads_entries_from_cache():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=600)
     hits, misses = map(int, out.stdout.split())
     assert hits == 5 and misses == 0
+
+
+@njit(RHS_SIG, cache=True)
+def _two_hopf(x, p, out):
+    """Two uncoupled Hopf normal forms, z_k' = (mu - d_k + i w_k) z_k - |z_k|^2 z_k with
+    d = (0, 1e-3), w = (1, 2.5): Hopf points at mu = 0 and mu = 1e-3, closer than one step."""
+    mu = p[0]
+    for k, (d, w) in enumerate(((0.0, 1.0), (1e-3, 2.5))):
+        a, b = x[2 * k], x[2 * k + 1]
+        r2 = a * a + b * b
+        out[2 * k] = (mu - d) * a - w * b - r2 * a
+        out[2 * k + 1] = w * a + (mu - d) * b - r2 * b
+
+
+def test_two_hopf_points_inside_one_step_are_both_found():
+    """With ds_max = 0.05 both pairs cross the imaginary axis inside one step and the Hopf test's
+    sign is unchanged across it; the eigenvalue count catches it, the step is refined, and both
+    Hopf points are located (mu = 0 and 1e-3 to 1e-10, frequencies 1 and 2.5)."""
+    funcs = ModelFunctions(_two_hopf, missing_jacobian, False)
+    s = ContinuationSettings(param_min=-0.5, param_max=0.5, ds=0.05, ds_max=0.05)
+    b = continue_equilibrium(funcs, np.zeros(4), np.array([-0.5]), 0, s)
+    hb = sorted(kinds(b, SpecialKind.HB), key=lambda sp: sp.param)
+    assert [round(sp.param, 10) for sp in hb] == [0.0, 1e-3]
+    assert [sp.omega for sp in hb] == pytest.approx([1.0, 2.5], rel=1e-8)
+    assert all(sp.l1 < 0 for sp in hb)

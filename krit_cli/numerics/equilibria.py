@@ -16,7 +16,9 @@ Curve H(u) = 0, u = (x, lambda) in R^(n+1), H(u) = F(x, p with p[k] = lambda).
 * Test functions at every point (MATCONT style): LP = t_lambda (parameter component of the
   unit tangent); BP = det [DH; t^T W] (= det [A F_lambda; v^T]); an LP is reported only if the
   BP test keeps its sign; HB = sign(prod(l_i + l_j)) min|l_i + l_j| (bifurcation.hopf_test),
-  neutral saddles rejected (reported as NS).
+  neutral saddles rejected (reported as NS). A step across which more eigenvalues cross the
+  imaginary axis than these sign changes account for (two Hopf pairs in one step leave the
+  HB test's sign unchanged) is halved until they separate.
 * Location of each sign change: Illinois regula falsi along the curve (points are
   corrected onto the curve orthogonally to the secant of the bracketing points), then Newton
   on the extended system (bifurcation.extended_newton) to ``locate_tol``.
@@ -203,6 +205,34 @@ def _eig_tests(D, n, ev, Ac):
     eigvals_real(Ac, ev)
     g, kappa = hopf_test(ev)
     return stability_class(ev, default_stability_tol(ev)), g, kappa
+
+
+@njit(cache=True)
+def _n_unstable(ev):
+    """Number of eigenvalues with Re > tol (the tolerance of numerics.stability)."""
+    tol = default_stability_tol(ev)
+    c = 0
+    for i in range(ev.shape[0]):
+        if ev[i].real > tol:
+            c += 1
+    return c
+
+
+@njit(cache=True)
+def _crossings_missed(tests, eig, a, b):
+    """True when the eigenvalues crossing the imaginary axis between points a and b are more
+    than the sign changes of the test functions account for (a real eigenvalue per LP or BP
+    change, a pair per Hopf change): e.g. two Hopf pairs in one step leave the Hopf test's sign
+    unchanged. The step is then refined."""
+    jump = abs(_n_unstable(eig[b]) - _n_unstable(eig[a]))
+    seen = 0
+    if tests[a, 0] * tests[b, 0] < 0.0:
+        seen += 1
+    if tests[a, 1] * tests[b, 1] < 0.0:
+        seen += 1
+    if tests[a, 2] * tests[b, 2] < 0.0:
+        seen += 2
+    return jump > seen
 
 
 @njit(cache=True)
@@ -416,6 +446,9 @@ def continue_core(rhs, jac, has_jac, x0, p0, k, tangent0, st, pts, tans, eig, st
                 status = 2
                 break
         _store(m, un, tn, bpn, D, n, pts, tans, eig, stab, tests, evbuf, Ac)
+        if (det_lp or det_bp or det_hb) and ds > 4.0 * ds_min and _crossings_missed(tests, eig, m - 1, m):
+            ds *= 0.5  # two events inside one step: shorten it (the stored row is overwritten)
+            continue
         n_ev = _detect(tests, m - 1, m, det_lp, det_bp, det_hb, events, n_ev)
         m += 1
         for j in range(N):
