@@ -1016,7 +1016,7 @@ def _stop_at_known_bp(br: Branch, known: list, queue: list, ds: float, funcs, p,
 
 def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_index, settings: ContinuationSettings,
                                    *, max_branches=20, both_directions=True, param_name="",
-                                   notes: list | None = None) -> list[Branch]:
+                                   notes: list | None = None, on_branch=None) -> list[Branch]:
     """Continue every start, switch at every BP found, and continue the new branches.
 
     A start is an (n+1,) array u = (x, lambda) (continued with ``settings.direction`` and, if
@@ -1031,7 +1031,7 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
     branches between two branch points is traced once; at most ``max_branches`` branches are
     computed. Branch.parent / origin are set.
     If the budget stops the work with starts still pending, a sentence saying so is appended
-    to ``notes`` (when given).
+    to ``notes`` (when given). ``on_branch(done, pending)`` is called after every branch.
     """
     from dataclasses import replace
 
@@ -1099,6 +1099,8 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
             known.append((ub, [(start[0], start[1]) for start in dirs], br.id))
             for start in dirs:
                 queue.append((start[0], start[1], d, br.id, f"BP of branch {br.id}", s))
+        if on_branch is not None:
+            on_branch(len(branches), len(queue))
     if queue and notes is not None:
         at = sorted({q[4] for q in queue})
         notes.append(f"branch budget max_branches = {max_branches} used up: {len(queue)} pending "

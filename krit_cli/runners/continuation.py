@@ -195,6 +195,9 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
                 both_directions=c.direction == "both",
                 param_name=c.parameter,
                 notes=result.warnings,
+                on_branch=lambda done, pending: progress(
+                    f"continuing branches ({done} done, {pending} direction(s) queued)", done,
+                    min(study.branch_switching.max_branches, done + pending)),
             )
             for b in branches:  # name the search solution a start branch came from
                 if b.origin == "start" and len(starts) > 1:
