@@ -4,10 +4,12 @@
 # family one at H1 (subcritical, small) and family two at H2 (supercritical, large).
 # Solid: stable orbits, dashed: unstable. Paper: family one stable for -23.4 <= phi_s <= -20.5 deg,
 # family two for -30.5 <= phi_s <= -21.5 deg. In this model the two families are connected by a
-# branch of unstable "medium" orbits between their folds of cycles (about -23.6 and -22.0 deg), so
+# branch of unstable "medium" orbits between their folds of cycles (about -23.57 and -21.50 deg), so
 # each family, continued far enough, runs into the other (family one passes its folds and ends on
-# the large orbits, drawn over by family two); max_points = 225 lets family two run up to its fold near
-# -22.0 deg. max_newton_iter = 5 keeps the corrector from jumping between families at the folds.
+# the large orbits, drawn over by family two); max_points = 300 lets family two run through its fold at
+# -21.50 deg (orbit 283) onto the medium orbits; ds_max = 0.15 keeps the steps before that fold small
+# (at 0.2 the beta amplitude jumps 2.3 deg in one step). max_newton_iter = 5 keeps the corrector from
+# jumping between families at the folds.
 kind: continuation
 name: fig06_wing_rock
 description: Built-in fighter (fighter_open), wing-rock orbit families from H1 and H2 vs mean stabilator (paper figure 6).
@@ -37,9 +39,9 @@ orbits:
   ncol: 4
   amplitude: 2.0e-3
   ds: 0.02
-  ds_max: 0.2
+  ds_max: 0.15
   max_newton_iter: 5
-  max_points: 225
+  max_points: 300
   period_max: 60.0
 plot:
   states: [p, beta, alpha]

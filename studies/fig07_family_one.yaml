@@ -1,7 +1,7 @@
 # Figure 7 of Goman & Khramtsovsky (1998): projections on (beta, alpha) and (beta, p) of the closed
 # orbits of family one, born subcritically at H1 (first unstable, then stable after the fold of
 # cycles near -20.5 deg), over the paper's range -23.4 <= phi_s <= -20.5 deg (orbits.range stops the
-# family at -23.4 deg, before its second fold at about -23.6 deg where it turns into unstable
+# family at -23.4 deg, before its second fold at -23.57 deg where it turns into unstable
 # medium orbits that join family two). Solid: stable orbits, dashed: unstable; colour: phi_s.
 kind: continuation
 name: fig07_family_one

@@ -213,10 +213,14 @@ def test_family_one_is_born_subcritically_and_is_small():
 def test_family_two_exists_from_h2_to_about_minus_21_5_and_is_larger():
     a, x = open_attractor(-27.0, 12.0)
     amps = {}
-    for phi in (-24.0, -23.0, -22.5):  # family two is tracked up to -22.25 deg (paper: -21.5)
+    for phi in (-24.0, -23.0, -22.5, -22.0, -21.75):  # tracked up to the fold of cycles at -21.50 deg
         a, x = open_attractor(phi, 0.0, T=300.0, x0=x)
         amps[phi] = a
         assert 7.0 < a < 16.0, (phi, a)
+    # ... and not beyond: at -21.25 the tracked state falls onto family one (paper: family two ends at
+    # -21.5 deg; with the two steps this asserts an end in (-21.75, -21.25), i.e. -21.5 +- 0.25)
+    a, _ = open_attractor(-21.25, 0.0, T=300.0, x0=x)
+    assert 0.5 < a < 4.0, a
     # -22.5 deg: two stable orbits coexist (hysteresis): family one is smaller
     a1, _ = open_attractor(-22.5, 0.5)
     assert amps[-22.5] > 2 * a1

@@ -243,6 +243,14 @@ def test_fig06_wing_rock_families(run_study):
     lpc = sorted(float(s["phi_s [deg]"]) for s in ops if s["type"] == "LPC" and s["family"] == "H1")
     # family one turns stable at a fold of cycles just above H1 (paper: stable from -20.5 deg)
     assert lpc and hb["H1"] < lpc[-1] < hb["H1"] + 0.5 and abs(lpc[-1] + 20.5) < 0.25
+    # family one's stable orbits end at its lower fold (paper: stable down to -23.4 deg)
+    assert abs(lpc[0] + 23.4) < 0.25
+    # family two's large stable orbits end at a fold of cycles (paper: stable up to -21.5 deg),
+    # where they meet the unstable medium orbits
+    lpc2 = [float(s["phi_s [deg]"]) for s in ops if s["type"] == "LPC" and s["family"] == "H2"]
+    assert lpc2 and abs(max(lpc2) + 21.5) < 0.25
+    st2 = [float(r_["phi_s [deg]"]) for r_ in two if r_["stable"] == "true"]
+    assert abs(max(st2) + 21.5) < 0.25
     assert (out / "diagram.png").stat().st_size > 10_000
 
 
@@ -276,15 +284,15 @@ def test_fig07_08_projections_and_period_vs_simulation(run_study, study, family,
     assert {r_["family"] for r_ in rows} == {family}
     assert _continuous(rows)
     phi = _col(rows, "phi_s [deg]")
-    lo, hi = (-23.4, -19.5) if family == "H1" else (-31.0, -22.1)
+    lo, hi = (-23.4, -19.5) if family == "H1" else (-31.0, -21.6)
     assert phi.min() >= lo - 0.05 and phi.max() <= hi + 0.05
     stable = [r_ for r_ in rows if r_["stable"] == "true"]
     sphi = _col(stable, "phi_s [deg]")
     if family == "H1":  # paper: stable for -23.4 <= phi_s <= -20.5
         assert sphi.min() < -23.3 and abs(sphi.max() + 20.5) < 0.25
         assert _col(stable, "beta_amplitude [deg]").max() < 8.0
-    else:  # paper: stable for -30.5 <= phi_s <= -21.5 (this model: to about -22.0)
-        assert sphi.min() < -30.3 and sphi.max() > -22.3
+    else:  # paper: stable for -30.5 <= phi_s <= -21.5 (this model: H2 = -30.45 .. fold at -21.50)
+        assert sphi.min() < -30.3 and abs(sphi.max() + 21.5) < 0.25
         big = [r_ for r_ in stable if -26.0 < float(r_["phi_s [deg]"]) < -22.5]
         assert big and _col(big, "beta_amplitude [deg]").min() > 15.0
     # one orbit near phi_target: collocation period vs a direct simulation from its profile
@@ -300,7 +308,7 @@ def test_fig07_08_projections_and_period_vs_simulation(run_study, study, family,
                             "eta": 0.0, "thrust": 40000.0, "altitude": 3000.0})
     T = float(rows[k]["period [time]"])
     T_sim, tr, te = _period_by_simulation(model, x0, p, T)
-    assert T_sim == pytest.approx(T, rel=1e-5)  # measured 2e-10 (H1, -21.57 deg), 8e-8 (H2, -24.72 deg)
+    assert T_sim == pytest.approx(T, rel=1e-5)  # measured 1.6e-11 (H1, -21.57 deg), 9.9e-8 (H2, -24.92 deg)
     # and the simulated trajectory stays on the orbit: its beta range matches the collocation max / min
     beta = np.degrees(tr.x[:, model.state_index("beta")])
     assert beta.max() == pytest.approx(float(rows[k]["beta_max [deg]"]), abs=1e-3)

@@ -97,8 +97,8 @@ coefficients:
   cld2:   {value: -0.11,   description: "C_l_betadot step at rho2"}
   cld2_a: {value: 0.11,   description: "alpha-step part of cld2"}
   rho2:   {value: 0.004, description: "scale 2 of |beta' b/2V|"}
-  cld3:   {value: 0.14,   description: "C_l_betadot step at rho3"}
-  cld3_a: {value: -0.14,   description: "alpha-step part of cld3"}
+  cld3:   {value: 0.104,   description: "C_l_betadot step at rho3"}
+  cld3_a: {value: -0.213,   description: "alpha-step part of cld3"}
   rho3:   {value: 0.011, description: "scale 3 of |beta' b/2V|"}
   cld4:   {value: -0.42,   description: "C_l_betadot step at rho4"}
   cld4_a: {value: 0.0,   description: "alpha-step part of cld4"}
