@@ -370,3 +370,28 @@ def test_two_hopf_points_inside_one_step_are_both_found():
     assert [round(sp.param, 10) for sp in hb] == [0.0, 1e-3]
     assert [sp.omega for sp in hb] == pytest.approx([1.0, 2.5], rel=1e-8)
     assert all(sp.l1 < 0 for sp in hb)
+
+
+@njit(RHS_SIG, cache=True)
+def _slow_hopf(x, p, out):
+    """x' = mu - x and a pair with Re = 3e-8 mu, Im = 1 (Hopf at mu = 0): its real part enters
+    the band |Re| <= 1e-8 of numerics.stability at mu = -1/3, crosses 0 at mu = 0 and leaves the
+    band at mu = +1/3, in three different steps."""
+    mu = p[0]
+    out[0] = mu - x[0]
+    out[1] = 3e-8 * mu * x[1] - x[2]
+    out[2] = x[1] + 3e-8 * mu * x[2]
+
+
+def test_a_slow_crossing_through_the_neutral_band_does_not_refine_steps():
+    """The event-count check counts an eigenvalue only when it passes the whole band |Re| <= tol
+    within one step, so leaving the band one step after the Hopf test changed sign is not taken
+    for a missed event: mu in [-1, 1] at ds = ds_max = 0.1 (mu is the only moving coordinate,
+    with x = mu: arclength 2 sqrt 2, 29 steps), one Hopf point at mu = 0."""
+    funcs = ModelFunctions(_slow_hopf, missing_jacobian, False)
+    s = ContinuationSettings(param_min=-1.0, param_max=1.0, ds=0.1, ds_max=0.1)
+    b = continue_equilibrium(funcs, np.array([-1.0, 0.0, 0.0]), np.array([-1.0]), 0, s)
+    assert b.status == BranchStatus.RANGE and b.points[-1, 3] == 1.0
+    assert b.n_points <= 32
+    hb = kinds(b, SpecialKind.HB)
+    assert len(hb) == 1 and abs(hb[0].param) < 1e-8

@@ -208,12 +208,11 @@ def _eig_tests(D, n, ev, Ac):
 
 
 @njit(cache=True)
-def _n_unstable(ev):
-    """Number of eigenvalues with Re > tol (the tolerance of numerics.stability)."""
-    tol = default_stability_tol(ev)
+def _n_right_of(ev, level):
+    """Number of eigenvalues with Re > level."""
     c = 0
     for i in range(ev.shape[0]):
-        if ev[i].real > tol:
+        if ev[i].real > level:
             c += 1
     return c
 
@@ -223,8 +222,12 @@ def _crossings_missed(tests, eig, a, b):
     """True when the eigenvalues crossing the imaginary axis between points a and b are more
     than the sign changes of the test functions account for (a real eigenvalue per LP or BP
     change, a pair per Hopf change): e.g. two Hopf pairs in one step leave the Hopf test's sign
-    unchanged. The step is then refined."""
-    jump = abs(_n_unstable(eig[b]) - _n_unstable(eig[a]))
+    unchanged. The step is then refined. A crossing counts only when an eigenvalue passes the
+    whole band |Re| <= tol (numerics.stability's tolerance) between a and b, so that neutral
+    eigenvalues and slow crossings inside the band do not refine steps."""
+    tol = max(default_stability_tol(eig[a]), default_stability_tol(eig[b]))
+    jump = min(abs(_n_right_of(eig[b], tol) - _n_right_of(eig[a], tol)),
+               abs(_n_right_of(eig[b], -tol) - _n_right_of(eig[a], -tol)))
     seen = 0
     if tests[a, 0] * tests[b, 0] < 0.0:
         seen += 1
