@@ -74,3 +74,23 @@ def test_test_functions_on_known_spectra():
     mu, it, triv = F.floquet_entry(M)
     assert it == 0 and triv < 1e-15
     assert np.allclose(np.abs(mu[1:]), 0.5) and np.allclose(np.sort(np.angle(mu[1:])), [-th, th])
+
+
+def test_closed_form_2x2_multipliers_match_lapack():
+    """The closed-form eigenvalues of 2 x 2 monodromy matrices (real distinct, real of very
+    different size, complex pairs, repeated, a cancellation-prone case) against numpy
+    (LAPACK geev) to 1e-12 relative, sorted by modulus."""
+    rng = np.random.default_rng(5)
+    mats = [rng.normal(size=(2, 2)) for _ in range(200)]
+    mats += [np.array([[1.0, 1e-9], [0.0, 1.0]]), np.array([[2.0, 0.0], [0.0, 2.0]]),
+             np.array([[1e8, 1.0], [1.0, 1e-8]]), np.array([[0.0, -1.0], [1.0, 0.0]]),
+             np.array([[1.0 + 1e-12, 3.0], [-1e-30, 1.0]]), np.diag([-3.0, 0.5])]
+    for M in mats:
+        mu, it, triv = F.floquet_entry(np.ascontiguousarray(M))
+        ref = np.linalg.eigvals(M)
+        ref = ref[np.argsort(-np.abs(ref), kind="stable")]
+        scale = np.max(np.abs(ref))
+        assert np.max(np.abs(np.sort_complex(mu) - np.sort_complex(ref))) <= 1e-12 * scale + 1e-300
+        assert np.all(np.diff(np.abs(mu)) <= 1e-12 * scale)  # largest modulus first
+        if np.iscomplexobj(ref) and abs(ref[0].imag) > 1e-9 * (1 + abs(ref[0])):
+            assert mu[0] == np.conj(mu[1])  # an exact conjugate pair

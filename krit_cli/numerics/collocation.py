@@ -62,8 +62,8 @@ SP_BPC = 4
 S_DS, S_DS_MIN, S_DS_MAX, S_TOL, S_MAXIT, S_MAXP, S_PMIN, S_PMAX = 0, 1, 2, 3, 4, 5, 6, 7
 S_TMAX, S_ADAPT, S_FLQ_TOL, S_DET_LPC, S_DET_PD, S_DET_NS, S_DET_BPC = 8, 9, 10, 11, 12, 13, 14
 S_GROWTH, S_AMP_MIN, S_LOC_TOL, S_LOC_MAXIT, S_HOM_WIN, S_PWEIGHT, S_FAST_IT = 15, 16, 17, 18, 19, 20, 21
-S_CHORD = 22
-N_SETTINGS = 23
+S_CHORD, S_LAG, S_CHORD_TARGET = 22, 23, 24
+N_SETTINGS = 25
 
 # --- layout of the integer info vector ---------------------------------------------------
 I_NPTS, I_STATUS, I_NSP, I_NFAIL, I_NUNLAB, I_NADAPT, I_HOMKIND, I_NEWTON_START = 0, 1, 2, 3, 4, 5, 6, 7
@@ -245,6 +245,30 @@ def _l2dot(mesh, A, B, L, w, m):
 
 
 @njit(cache=True)
+def border_rows(mesh, Uprev, tU0, L, D, w, bUo):
+    """Coefficients of the two bordering rows (Gauss quadrature of the collocation
+    polynomials): phase int <x, x_prev'> dt -> bUo[0], arclength int <x, tau_U> dt -> bUo[1]."""
+    N = mesh.shape[0] - 1
+    n = Uprev.shape[1]
+    m = L.shape[0]
+    m1 = m + 1
+    bUo[:, :, :] = 0.0
+    for j in range(N):
+        h = mesh[j + 1] - mesh[j]
+        base = j * m
+        for k in range(m):
+            for a in range(n):
+                dprev = 0.0
+                tv = 0.0
+                for i in range(m1):
+                    dprev += D[k, i] * Uprev[base + i, a]
+                    tv += L[k, i] * tU0[base + i, a]
+                for i in range(m1):
+                    bUo[0, base + i, a] += w[k] * L[k, i] * dprev
+                    bUo[1, base + i, a] += h * w[k] * L[k, i] * tv
+
+
+@njit(cache=True)
 def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws):
     """Residual and condensation-ready Jacobian blocks of the collocation system.
 
@@ -268,7 +292,6 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     pk = p[kpar]
     hp = FD_STEP * max(1.0, abs(pk))
     res = 0.0
-    bU[:, :, :] = 0.0
     bg[:, :] = 0.0
     br[:, :] = 0.0
     phase = 0.0
@@ -312,22 +335,13 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
                     for b in range(n):
                         Ej[row, ci + b] = -lij * Jk[a, b]
                     Ej[row, ci + a] += D[k, i] / h
-            # bordering rows at this Gauss point
-            for a in range(n):
-                dprev = 0.0
-                tv = 0.0
-                for i in range(m1):
-                    dprev += D[k, i] * Uprev[base + i, a]
-                    tv += L[k, i] * tU0[base + i, a]
-                for i in range(m1):
-                    bU[0, base + i, a] += w[k] * L[k, i] * dprev
-                    bU[1, base + i, a] += h * w[k] * L[k, i] * tv
+    border_rows(mesh, Uprev, tU0, L, D, w, bUo)
     for r in range(N * m + 1):
         for a in range(n):
-            phase += bU[0, r, a] * U[r, a]
-            arc += bU[1, r, a] * (U[r, a] - U0[r, a])
-            bUo[0, r, a] = bU[0, r, a]
-            bUo[1, r, a] = bU[1, r, a]
+            bU[0, r, a] = bUo[0, r, a]
+            bU[1, r, a] = bUo[1, r, a]
+            phase += bUo[0, r, a] * U[r, a]
+            arc += bUo[1, r, a] * (U[r, a] - U0[r, a])
     arc += pw * tp0 * (p[kpar] - p0) - ds
     bg[1, 1] = pw * tp0
     br[0, 0] = -phase
@@ -361,42 +375,135 @@ def condensed_solve(U, ws, m, backsub=True):
 
 @njit(cache=True)
 def condense_interior(ws, m, n):
-    """Step 1 of :func:`condensed_solve`: eliminate the interior nodes of every interval."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
-    R = NRHS
+    """Step 1 of :func:`condensed_solve`: eliminate the interior nodes of every interval
+    (and, by :func:`_border_interior`, from the two bordering rows)."""
+    E = ws[0]
+    pivE = ws[11]
     N = E.shape[0]
     mn = m * n
-    cT = (m + 1) * n
-    cr = cT + 2
     ni = (m - 1) * n
     sign = 1
-    for j in range(N):
-        Ej = E[j]
-        if ni > 0:
-            sg = _eliminate(Ej, 0, mn, n, ni, pivE[j])
+    if ni > 0:
+        for j in range(N):
+            sg = _eliminate(E[j], 0, mn, n, ni, pivE[j])
             if sg == 0:
                 return 0
             sign *= sg
-            base = j * m
-            for b in range(2):
-                for q in range(ni):
-                    node = base + 1 + q // n
-                    comp = q % n
-                    c = bU[b, node, comp]
-                    if c == 0.0:
-                        fE[j, b, q] = 0.0
-                        continue
-                    f = c / Ej[q, n + q]
-                    fE[j, b, q] = f
-                    for cc in range(n):
-                        bU[b, base, cc] -= f * Ej[q, cc]
-                    for cc in range(n + q, cT):
-                        bU[b, base + cc // n, cc % n] -= f * Ej[q, cc]
-                    bg[b, 0] -= f * Ej[q, cT]
-                    bg[b, 1] -= f * Ej[q, cT + 1]
-                    for r in range(R):
-                        br[b, r] -= f * Ej[q, cr + r]
+    _border_interior(ws, m, n)
     return sign
+
+
+@njit(cache=True)
+def _border_interior(ws, m, n):
+    """Eliminate the interior nodes from the bordering rows (bU, bg, br) with the
+    condensed interval rows of E; the multipliers go to fE (for :func:`chord_solve`)."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    R = NRHS
+    N = E.shape[0]
+    cT = (m + 1) * n
+    cr = cT + 2
+    ni = (m - 1) * n
+    for b in range(2):
+        bUf = bU[b].reshape(-1)  # flat (N m + 1) n view: node i, component a at i n + a
+        for j in range(N):
+            Ej = E[j]
+            o = j * m * n
+            for q in range(ni):
+                c = bUf[o + n + q]
+                if c == 0.0:
+                    fE[j, b, q] = 0.0
+                    continue
+                f = c / Ej[q, n + q]
+                fE[j, b, q] = f
+                for cc in range(n):
+                    bUf[o + cc] -= f * Ej[q, cc]
+                for cc in range(n + q, cT):
+                    bUf[o + cc] -= f * Ej[q, cc]
+                bg[b, 0] -= f * Ej[q, cT]
+                bg[b, 1] -= f * Ej[q, cT + 1]
+                for r in range(R):
+                    br[b, r] -= f * Ej[q, cr + r]
+
+
+@njit(cache=True)
+def _border_sweep(ws, m, n):
+    """Eliminate the mesh nodes X_1 .. X_{N-1} from the bordering rows with the sweep rows
+    Q; the multipliers go to fW (for :func:`chord_solve`)."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    R = NRHS
+    N = E.shape[0]
+    for j in range(1, N):
+        Qj = Q[j]
+        node = j * m
+        nxt = (j + 1) * m
+        for b in range(2):
+            for q in range(n):
+                c = bU[b, node, q]
+                if c == 0.0:
+                    fW[j, b, q] = 0.0
+                    continue
+                f = c / Qj[q, n + q]
+                fW[j, b, q] = f
+                for cc in range(n):
+                    bU[b, 0, cc] -= f * Qj[q, cc]
+                for cc in range(q, n):
+                    bU[b, node, cc] -= f * Qj[q, n + cc]
+                for cc in range(n):
+                    bU[b, nxt, cc] -= f * Qj[q, 2 * n + cc]
+                bg[b, 0] -= f * Qj[q, 3 * n]
+                bg[b, 1] -= f * Qj[q, 3 * n + 1]
+                for r in range(R):
+                    br[b, r] -= f * Qj[q, 3 * n + 2 + r]
+
+
+@njit(cache=True)
+def _final_system(U, ws, m, n):
+    """Step 3: the dense (2n + 2) system in X_0, X_N, T, p (carried sweep rows S,
+    periodicity, the two condensed bordering rows), factored in place. Returns its sign."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    R = NRHS
+    N = E.shape[0]
+    nf = 2 * n + 2
+    Fm[:, :] = 0.0
+    for a in range(n):
+        for b in range(2 * n + 2):
+            Fm[a, b] = S[a, b]
+        for r in range(R):
+            Fm[a, nf + r] = S[a, 2 * n + 2 + r]
+        # periodicity: X_N - X_0 = -(U_N - U_0)
+        Fm[n + a, a] = -1.0
+        Fm[n + a, n + a] = 1.0
+        Fm[n + a, nf] = -(U[N * m, a] - U[0, a])
+    for b in range(2):
+        row = 2 * n + b
+        for cc in range(n):
+            Fm[row, cc] = bU[b, 0, cc]
+            Fm[row, n + cc] = bU[b, N * m, cc]
+        Fm[row, 2 * n] = bg[b, 0]
+        Fm[row, 2 * n + 1] = bg[b, 1]
+        for r in range(R):
+            Fm[row, nf + r] = br[b, r]
+    return _eliminate(Fm, 0, nf, 0, nf, pivF)
+
+
+@njit(cache=True)
+def reborder(U, ws, m, n, pw, tp0):
+    """Re-border a factored Jacobian: keep the condensed collocation and periodicity rows
+    (Jacobian of an earlier point) and eliminate new bordering rows, those of ``bUo`` (see
+    :func:`border_rows`) with the parameter entry pw tp0 of the arclength row, through the
+    recorded factors; the tangent right-hand side is e_arclength. Afterwards
+    :func:`chord_solve` and the tangent back-substitution solve with the new borders
+    (Keller's bordering; AUTO and MATCONT keep the Jacobian of the last Newton iteration in
+    the same way). Returns the sign of the new final dense system."""
+    bU, bg, br, bUo = ws[1], ws[2], ws[3], ws[23]
+    bU[:, :, :] = bUo
+    bg[:, :] = 0.0
+    bg[1, 1] = pw * tp0
+    br[:, :] = 0.0
+    br[1, 1] = 1.0
+    _border_interior(ws, m, n)
+    _border_sweep(ws, m, n)
+    return _final_system(U, ws, m, n)
 
 
 @njit(cache=True)
@@ -426,11 +533,12 @@ def reduced_solve(U, ws, m, backsub=True):
     # W columns: X_0 [0,n), X_j [n,2n), X_{j+1} [2n,3n), g [3n,3n+2), rhs [3n+2, ...)
     for j in range(1, N):
         Ej = E[j]
-        W[:, :] = 0.0
         for a in range(n):
             for b in range(n):
                 W[a, b] = S[a, b]
                 W[a, n + b] = S[a, n + b]
+                W[a, 2 * n + b] = 0.0
+                W[n + a, b] = 0.0
             W[a, 3 * n] = S[a, 2 * n]
             W[a, 3 * n + 1] = S[a, 2 * n + 1]
             for r in range(R):
@@ -462,27 +570,7 @@ def reduced_solve(U, ws, m, backsub=True):
             S[a, 2 * n + 1] = W[n + a, 3 * n + 1]
             for r in range(R):
                 S[a, 2 * n + 2 + r] = W[n + a, 3 * n + 2 + r]
-        # eliminate X_j from the bordering rows
-        node = j * m
-        nxt = (j + 1) * m
-        for b in range(2):
-            for q in range(n):
-                c = bU[b, node, q]
-                if c == 0.0:
-                    fW[j, b, q] = 0.0
-                    continue
-                f = c / Qj[q, n + q]
-                fW[j, b, q] = f
-                for cc in range(n):
-                    bU[b, 0, cc] -= f * Qj[q, cc]
-                for cc in range(q, n):
-                    bU[b, node, cc] -= f * Qj[q, n + cc]
-                for cc in range(n):
-                    bU[b, nxt, cc] -= f * Qj[q, 2 * n + cc]
-                bg[b, 0] -= f * Qj[q, 3 * n]
-                bg[b, 1] -= f * Qj[q, 3 * n + 1]
-                for r in range(R):
-                    br[b, r] -= f * Qj[q, 3 * n + 2 + r]
+    _border_sweep(ws, m, n)
     # ---- monodromy M = -P_N^{-1} P_0 -------------------------------------------------------
     PP = np.empty((n, 2 * n))
     for a in range(n):
@@ -499,27 +587,7 @@ def reduced_solve(U, ws, m, backsub=True):
                     v -= PP[q, cc] * Mon[cc, c]
                 Mon[q, c] = v / PP[q, q]
     # ---- 3. final dense system in X_0, X_N, T, p --------------------------------------------
-    nf = 2 * n + 2
-    Fm[:, :] = 0.0
-    for a in range(n):
-        for b in range(2 * n + 2):
-            Fm[a, b] = S[a, b]
-        for r in range(R):
-            Fm[a, nf + r] = S[a, 2 * n + 2 + r]
-        # periodicity: X_N - X_0 = -(U_N - U_0)
-        Fm[n + a, a] = -1.0
-        Fm[n + a, n + a] = 1.0
-        Fm[n + a, nf] = -(U[N * m, a] - U[0, a])
-    for b in range(2):
-        row = 2 * n + b
-        for cc in range(n):
-            Fm[row, cc] = bU[b, 0, cc]
-            Fm[row, n + cc] = bU[b, N * m, cc]
-        Fm[row, 2 * n] = bg[b, 0]
-        Fm[row, 2 * n + 1] = bg[b, 1]
-        for r in range(R):
-            Fm[row, nf + r] = br[b, r]
-    sg = _eliminate(Fm, 0, nf, 0, nf, pivF)
+    sg = _final_system(U, ws, m, n)
     if sg == 0:
         return 0
     sign *= sg
@@ -564,18 +632,20 @@ def _back_substitute(ws, m, n, r):
             for cc in range(q + 1, n):
                 v -= Qj[q, n + cc] * sol[r, node, cc]
             sol[r, node, q] = v / Qj[q, n + q]
-    # interior nodes of every interval
+    # interior nodes of every interval (flat view: node i, component a at i n + a)
+    sf = sol[r].reshape(-1)
+    g0 = solg[r, 0]
+    g1 = solg[r, 1]
     for j in range(N):
         Ej = E[j]
-        base = j * m
+        o = j * m * n
         for q in range(ni - 1, -1, -1):
-            v = Ej[q, cr + r]
+            v = Ej[q, cr + r] - Ej[q, cT] * g0 - Ej[q, cT + 1] * g1
             for cc in range(n):
-                v -= Ej[q, cc] * sol[r, base, cc] + Ej[q, mn + cc] * sol[r, base + m, cc]
-            v -= Ej[q, cT] * solg[r, 0] + Ej[q, cT + 1] * solg[r, 1]
+                v -= Ej[q, cc] * sf[o + cc] + Ej[q, mn + cc] * sf[o + mn + cc]
             for cc in range(q + 1, ni):
-                v -= Ej[q, n + cc] * sol[r, base + 1 + cc // n, cc % n]
-            sol[r, base + 1 + q // n, q % n] = v / Ej[q, n + q]
+                v -= Ej[q, n + cc] * sf[o + n + cc]
+            sf[o + n + q] = v / Ej[q, n + q]
 
 
 @njit(cache=True)
@@ -866,6 +936,138 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     return -1, 0, -1
 
 
+@njit(cache=True)
+def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
+                 ws, tol, maxit, tU_new, tTp_new, chord, lagged, target):
+    """Corrector of a continuation step: (modified) Newton on the collocation system from
+    the predictor (U, T = Tp[0], p); returns like :func:`correct`.
+
+    ``lagged``: ``ws`` holds the factored Jacobian of the previous step's last Newton
+    iteration; it is re-bordered with this step's phase and arclength rows
+    (:func:`reborder`) and the iteration starts with chord updates from it, so that a step
+    whose predictor is good costs one factorization. Otherwise the first update is a Newton
+    update at the predictor. Chord updates go on while they shrink by at least ``chord``;
+    slower contraction refactors at the current iterate (a lagged Jacobian) or switches to
+    plain Newton (a Jacobian of this step). Once chord updates are <= CHORD_FINISH 1e-6
+    (1 + max|u|) a Newton update finishes. Acceptance (the criteria of :func:`correct`) is
+    tested on the residual at the point reached by a Newton update; that point is accepted
+    with the tangent, monodromy matrix and determinant sign of the factorization which gave
+    the update, taken at the iterate before it, at most 1e-6 (1 + max|u|) away (AUTO does
+    the same with its last Newton iteration). ``chord`` = 0: plain Newton, one
+    factorization per update."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    m = L.shape[0]
+    Nm1 = U.shape[0]
+    n = U.shape[1]
+    umax = 0.0
+    for r in range(Nm1):
+        for a in range(n):
+            umax = max(umax, abs(U[r, a]))
+    umax = max(umax, abs(Tp[0]), abs(p[kpar]))
+    small = 1e-6 * (1.0 + umax)
+    use_chord = chord > 0.0
+    res = np.inf
+    if lagged and use_chord:
+        border_rows(mesh, Uprev, tU0, L, D, w, bUo)
+        if reborder(U, ws, m, n, pw, tp0) == 0:
+            lagged = False
+        else:
+            res = residual(rhs, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws)
+    else:
+        lagged = False
+    need = not lagged  # factor before the next update
+    fresh = False  # the factorization in ws is of an iterate of this step
+    fact_here = False  # ... of the current iterate
+    sgn = 0
+    work = 0.0
+    it = 0
+    du0 = 0.0
+    du1 = 0.0
+    last_du = np.inf
+    last_newton = False
+    est = np.inf
+    while True:
+        if not need and not np.isfinite(res):
+            return -1, 0, -1
+        scale = 1.0 + abs(Tp[0])
+        tiny_res = res <= 1e-3 * tol * scale
+        if it > 0 and last_newton:
+            tiny_du = last_du <= 10.0 * tol * (1.0 + umax)
+            quad = res <= tol * scale and last_du <= small
+            if tiny_res or tiny_du or quad:
+                if last_du > 10.0 * target * (1.0 + umax):
+                    # the factorization is too far from the accepted point for its Floquet
+                    # multipliers: factor here (as plain Newton always did)
+                    res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L,
+                                   D, w, ws)
+                    sgn = condensed_solve(U, ws, m, False)
+                    cnt[0] += 1
+                    if sgn == 0 or not np.isfinite(res):
+                        return -1, 0, -1
+                _back_substitute(ws, m, n, 1)  # tangent of the factorization that gave the update
+                if not _unit_tangent(mesh, sol, solg, L, w, m, pw, tU_new, tTp_new):
+                    return -1, 0, -1
+                keq = _newton_equivalent(it, du0, du1, small, maxit) if chord > 0.0 else it
+                return it, sgn, keq
+        if it > 0 and not last_newton and (est <= target * (1.0 + umax) or tiny_res):
+            need = True  # chord iterations converged: a Newton update finishes
+        if need:
+            res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
+                           ws)
+            if not np.isfinite(res):
+                return -1, 0, -1
+            sgn = condensed_solve(U, ws, m, False)
+            cnt[0] += 1
+            if sgn == 0:
+                return -1, 0, -1
+            need = False
+            fresh = True
+            fact_here = True
+        if fact_here:
+            _back_substitute(ws, m, n, 0)  # Newton update
+        else:
+            chord_solve(U, ws, m)
+            cnt[1] += 1
+        if work >= maxit:
+            break
+        newton = fact_here
+        du = 0.0
+        for r in range(Nm1):
+            for a in range(n):
+                d = sol[0, r, a]
+                U[r, a] += d
+                if abs(d) > du:
+                    du = abs(d)
+        Tp[0] += solg[0, 0]
+        p[kpar] += solg[0, 1]
+        du = max(du, abs(solg[0, 0]), abs(solg[0, 1]))
+        if not np.isfinite(du):
+            return -1, 0, -1
+        if it > 2 and du > 2.0 * last_du:
+            return -1, 0, -1  # diverging
+        work += 1.0 if newton else 0.5
+        if it == 0:
+            du0 = du
+        elif it == 1:
+            du1 = du
+        it += 1
+        theta = du / last_du if not newton and last_du > 0.0 else 1.0
+        est = theta / (1.0 - theta) * du if theta < 1.0 else np.inf
+        if use_chord and not newton and du > chord * last_du:
+            # slow contraction: a Jacobian of an earlier step is refreshed; with one of this
+            # step, plain Newton for the rest of the solve
+            if fresh:
+                use_chord = False
+            need = True
+        if not use_chord:
+            need = True
+        last_du = du
+        last_newton = newton
+        fact_here = False
+        res = residual(rhs, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws)
+    return -1, 0, -1
+
+
 # =========================================================================================
 # Mesh adaptation and interpolation
 # =========================================================================================
@@ -1125,6 +1327,8 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     pw = sett[S_PWEIGHT]
     fast_it = int(sett[S_FAST_IT])
     chord = sett[S_CHORD]
+    lag = sett[S_LAG] > 0.0
+    chord_target = sett[S_CHORD_TARGET]
     max_sp = sp_kind.shape[0]
 
     ws = alloc_workspace(N, m, n)
@@ -1173,6 +1377,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     g_bpc = sgn
     triv = abs(mu[itv] - 1.0)
 
+    have_fact = True  # ws holds the factorization of the start's last Newton iteration
     Ulo = np.empty_like(U)
     tUlo = np.empty_like(U)
     tTplo = np.empty(2)
@@ -1251,6 +1456,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             Ua[:, :] = U
             tUa[:, :] = tU
             info[I_NADAPT] += 1
+            have_fact = False  # the factored Jacobian is of the old mesh
         # ---- predictor-corrector step -----------------------------------------------------
         Ua[:, :] = U
         tUa[:, :] = tU
@@ -1265,8 +1471,9 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             Tp[0] = Ta + ds * tTa
             p[:] = pa
             p[kpar] = pa[kpar] + ds * tpa
-            iters, sgn, iters_eq = correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar], tpa, ds, pw,
-                                 L, D, w, ws, tol, maxit, tUn, tTpn, chord)
+            iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar], tpa,
+                                                ds, pw, L, D, w, ws, tol, maxit, tUn, tTpn, chord,
+                                                have_fact and lag, chord_target)
             if iters < 0 and chord > 0.0:
                 # chord iterations failed: retry the same step with plain Newton
                 for r in range(Nm1):
@@ -1275,8 +1482,10 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
                 Tp[0] = Ta + ds * tTa
                 p[:] = pa
                 p[kpar] = pa[kpar] + ds * tpa
-                iters, sgn, iters_eq = correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar], tpa, ds,
-                                               pw, L, D, w, ws, tol, maxit, tUn, tTpn, 0.0)
+                iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar],
+                                                    tpa, ds, pw, L, D, w, ws, tol, maxit, tUn, tTpn, 0.0, False,
+                                                    chord_target)
+            have_fact = iters >= 0 and Tp[0] > 0.0  # ws holds the factorization of the last Newton iteration
             if iters >= 0 and Tp[0] > 0.0:
                 break
             info[I_NFAIL] += 1
@@ -1349,6 +1558,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
                     sp_mu[nsp, :] = mu_new
                     sp_test[nsp] = ds
                 sp_located[nsp] = 1 if located else 0
+                have_fact = False  # ws was used by the location
                 nsp += 1
                 info[I_NSP] = nsp
         g_lpc = gl

@@ -27,11 +27,45 @@ REAL_TOL = 1e-9
 
 
 @njit(cache=True)
+def _multipliers_2x2(M):
+    """Eigenvalues of a real 2 x 2 matrix from its characteristic polynomial
+    mu^2 - tr mu + det = 0 (real roots by the cancellation-free pair q = tr/2 + sign(tr)
+    sqrt(disc), det / q), sorted by modulus, largest first."""
+    out = np.empty(2, dtype=np.complex128)
+    a, b, c, d = M[0, 0], M[0, 1], M[1, 0], M[1, 1]
+    h = 0.5 * (a + d)
+    det = a * d - b * c
+    # disc = h^2 - det = ((a - d)/2)^2 + b c, without cancelling h^2 against det
+    disc = (0.5 * (a - d)) ** 2 + b * c
+    if disc >= 0.0:
+        sq = np.sqrt(disc)
+        q = h + sq if h >= 0.0 else h - sq
+        r1 = q
+        r2 = det / q if q != 0.0 else 0.0
+        if abs(r2) > abs(r1):
+            r1, r2 = r2, r1
+        out[0] = complex(r1, 0.0)
+        out[1] = complex(r2, 0.0)
+    else:
+        im = np.sqrt(-disc)
+        out[0] = complex(h, im)
+        out[1] = complex(h, -im)
+    return out
+
+
+@njit(cache=True)
 def multipliers_of(M):
-    """Eigenvalues of the real monodromy matrix ``M``, sorted by modulus, largest first."""
+    """Eigenvalues of the real monodromy matrix ``M``, sorted by modulus, largest first
+    (closed form for n = 2, LAPACK geev otherwise)."""
     n = M.shape[0]
     if not np.all(np.isfinite(M)):
         return np.full(n, complex(np.nan, np.nan))
+    if n == 2:
+        out = _multipliers_2x2(M)
+        for i in range(n):
+            if abs(out[i].imag) <= REAL_TOL * (1.0 + abs(out[i])):
+                out[i] = complex(out[i].real, 0.0)
+        return out
     Mc = np.empty((n, n), dtype=np.complex128)
     for i in range(n):
         for j in range(n):

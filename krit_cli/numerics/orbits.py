@@ -67,6 +67,8 @@ class OrbitSettings:
     step_growth: float = 1.3
     fast_iter: int = 3  # grow the step when Newton took at most this many iterations
     chord_contraction: float = 0.5  # chord iterations while updates shrink by this factor (0: full Newton)
+    lag_jacobian: bool = False  # a step's chord iterations start from the previous step's factorization
+    chord_target: float = 1e-12  # chord iterations stop at this estimated error (relative to 1 + max|u|)
     amplitude_min: float = 1e-7  # stop ("shrank to an equilibrium") below this max-min
     locate_tol: float = 1e-7  # relative, on the arclength position of a special point
     locate_max_iter: int = 40
@@ -99,6 +101,8 @@ class OrbitSettings:
         s[col.S_PWEIGHT] = self.param_weight
         s[col.S_FAST_IT] = self.fast_iter
         s[col.S_CHORD] = self.chord_contraction
+        s[col.S_LAG] = float(self.lag_jacobian)
+        s[col.S_CHORD_TARGET] = self.chord_target
         return s
 
 
