@@ -220,7 +220,11 @@ def alloc_workspace(N, m, n):
     pivS = np.zeros(n, dtype=np.int64)
     cnt = np.zeros(2, dtype=np.int64)  # factorizations (full Newton iterations), chord iterations
     bUo = np.zeros((2, N * m + 1, n))  # bordering rows as assembled (before condensation)
-    return E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo
+    ipE = np.zeros((N, ni))  # inverse pivots of the condensed interval rows
+    ipW = np.zeros((N, n))  # ... and of the sweep rows
+    Fk = np.zeros((N, mn))  # f(x) at the Gauss points of the last residual (see :func:`assemble`)
+    return (E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt,
+            bUo, ipE, ipW, Fk)
 
 
 @njit(cache=True)
@@ -269,12 +273,13 @@ def border_rows(mesh, Uprev, tU0, L, D, w, bUo):
 
 
 @njit(cache=True)
-def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws):
+def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws, reuse_f=False):
     """Residual and condensation-ready Jacobian blocks of the collocation system.
 
     Fills ``E`` (interval blocks with the two right-hand sides -F and 0) and the bordering
-    rows (phase, arclength). Returns the inf-norm of the residual."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    rows (phase, arclength). Returns the inf-norm of the residual. ``reuse_f``: f at the
+    Gauss points is taken from the last :func:`residual`, which was at this same (U, p)."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = mesh.shape[0] - 1
     n = U.shape[1]
     m = L.shape[0]
@@ -306,7 +311,11 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
                 for i in range(m1):
                     v += L[k, i] * U[base + i, a]
                 xk[a] = v
-            rhs(xk, pp, fk)
+            if reuse_f:
+                for a in range(n):
+                    fk[a] = Fk[j, k * n + a]
+            else:
+                rhs(xk, pp, fk)
             jacobian(rhs, jac, has_jac, xk, pp, Jk)
             # df/dp by central differences (as derivatives.param_derivative), no allocation
             pp[kpar] = pk + hp
@@ -379,16 +388,20 @@ def condense_interior(ws, m, n):
     (and, by :func:`_border_interior`, from the two bordering rows)."""
     E = ws[0]
     pivE = ws[11]
+    ipE = ws[24]
     N = E.shape[0]
     mn = m * n
     ni = (m - 1) * n
     sign = 1
     if ni > 0:
         for j in range(N):
-            sg = _eliminate(E[j], 0, mn, n, ni, pivE[j])
+            Ej = E[j]
+            sg = _eliminate(Ej, 0, mn, n, ni, pivE[j])
             if sg == 0:
                 return 0
             sign *= sg
+            for q in range(ni):
+                ipE[j, q] = 1.0 / Ej[q, n + q]
     _border_interior(ws, m, n)
     return sign
 
@@ -397,7 +410,7 @@ def condense_interior(ws, m, n):
 def _border_interior(ws, m, n):
     """Eliminate the interior nodes from the bordering rows (bU, bg, br) with the
     condensed interval rows of E; the multipliers go to fE (for :func:`chord_solve`)."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     R = NRHS
     N = E.shape[0]
     cT = (m + 1) * n
@@ -413,7 +426,7 @@ def _border_interior(ws, m, n):
                 if c == 0.0:
                     fE[j, b, q] = 0.0
                     continue
-                f = c / Ej[q, n + q]
+                f = c * ipE[j, q]
                 fE[j, b, q] = f
                 for cc in range(n):
                     bUf[o + cc] -= f * Ej[q, cc]
@@ -429,7 +442,7 @@ def _border_interior(ws, m, n):
 def _border_sweep(ws, m, n):
     """Eliminate the mesh nodes X_1 .. X_{N-1} from the bordering rows with the sweep rows
     Q; the multipliers go to fW (for :func:`chord_solve`)."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     R = NRHS
     N = E.shape[0]
     for j in range(1, N):
@@ -442,7 +455,7 @@ def _border_sweep(ws, m, n):
                 if c == 0.0:
                     fW[j, b, q] = 0.0
                     continue
-                f = c / Qj[q, n + q]
+                f = c * ipW[j, q]
                 fW[j, b, q] = f
                 for cc in range(n):
                     bU[b, 0, cc] -= f * Qj[q, cc]
@@ -460,7 +473,7 @@ def _border_sweep(ws, m, n):
 def _final_system(U, ws, m, n):
     """Step 3: the dense (2n + 2) system in X_0, X_N, T, p (carried sweep rows S,
     periodicity, the two condensed bordering rows), factored in place. Returns its sign."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     R = NRHS
     N = E.shape[0]
     nf = 2 * n + 2
@@ -509,7 +522,7 @@ def reborder(U, ws, m, n, pw, tp0):
 @njit(cache=True)
 def reduced_solve(U, ws, m, backsub=True):
     """Steps 2-3 of :func:`condensed_solve`: sweep, final dense system, back-substitution."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     R = NRHS
     N = E.shape[0]
     n = U.shape[1]
@@ -556,6 +569,7 @@ def reduced_solve(U, ws, m, backsub=True):
             return 0
         sign *= sg
         for a in range(n):
+            ipW[j, a] = 1.0 / W[a, n + a]
             for q in range(n):
                 Lb[j, a, q] = W[n + a, n + q]
         Qj = Q[j]
@@ -601,7 +615,7 @@ def reduced_solve(U, ws, m, backsub=True):
 def _back_substitute(ws, m, n, r):
     """Right-hand side ``r``: triangular solve of the final dense system, then the mesh
     nodes X_{N-1} .. X_1 (sweep rows Q) and the interior nodes (interval rows E)."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = E.shape[0]
     mn = m * n
     cT = (m + 1) * n
@@ -631,7 +645,7 @@ def _back_substitute(ws, m, n, r):
             v -= Qj[q, 3 * n] * solg[r, 0] + Qj[q, 3 * n + 1] * solg[r, 1]
             for cc in range(q + 1, n):
                 v -= Qj[q, n + cc] * sol[r, node, cc]
-            sol[r, node, q] = v / Qj[q, n + q]
+            sol[r, node, q] = v * ipW[j, q]
     # interior nodes of every interval (flat view: node i, component a at i n + a)
     sf = sol[r].reshape(-1)
     g0 = solg[r, 0]
@@ -645,7 +659,7 @@ def _back_substitute(ws, m, n, r):
                 v -= Ej[q, cc] * sf[o + cc] + Ej[q, mn + cc] * sf[o + mn + cc]
             for cc in range(q + 1, ni):
                 v -= Ej[q, n + cc] * sf[o + n + cc]
-            sf[o + n + q] = v / Ej[q, n + q]
+            sf[o + n + q] = v * ipE[j, q]
 
 
 @njit(cache=True)
@@ -655,7 +669,7 @@ def residual(rhs, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
     ``brr[2n]``, ``brr[2n + 1]``. Returns the same inf-norm as :func:`assemble`. The phase
     and arclength rows (linear in U, fixed by Uprev, tU0) are those saved by the last
     :func:`assemble` with the same Uprev, U0, tU0, which :func:`correct` guarantees."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = mesh.shape[0] - 1
     n = U.shape[1]
     m = L.shape[0]
@@ -677,6 +691,8 @@ def residual(rhs, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
                 xk[a] = v
             rhs(xk, p, fk)
             r0 = k * n
+            for a in range(n):
+                Fk[j, r0 + a] = fk[a]
             for a in range(n):
                 dv = 0.0
                 for i in range(m1):
@@ -712,7 +728,7 @@ def chord_solve(U, ws, m):
     replaying its recorded eliminations (interior condensation, sweep, final dense system)
     on the new right-hand side and back-substituting. The update goes to sol[0], solg[0];
     the tangent (sol[1]) and the monodromy are left as they were."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = E.shape[0]
     n = U.shape[1]
     mn = m * n
@@ -844,7 +860,7 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     accepted point is always factored itself, so the tangent, the monodromy matrix and the
     determinant sign are exactly those of plain Newton. The third value is
     :func:`_newton_equivalent`; for plain Newton, the number of updates."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     m = L.shape[0]
     Nm1 = U.shape[0]
     n = U.shape[1]
@@ -955,7 +971,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
     the update, taken at the iterate before it, at most 1e-6 (1 + max|u|) away (AUTO does
     the same with its last Newton iteration). ``chord`` = 0: plain Newton, one
     factorization per update."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     m = L.shape[0]
     Nm1 = U.shape[0]
     n = U.shape[1]
@@ -967,12 +983,20 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
     small = 1e-6 * (1.0 + umax)
     use_chord = chord > 0.0
     res = np.inf
+    have_f = False  # the last residual() was at the current iterate
+    d_fact = np.inf  # distance of the factorization point from the solution (~ its Newton update)
     if lagged and use_chord:
+        # the lagged factorization is at the previous point, ~ the predictor displacement away
+        d_fact = abs(p[kpar] - p0)
+        for r in range(Nm1):
+            for a in range(n):
+                d_fact = max(d_fact, abs(U[r, a] - Uprev[r, a]))
         border_rows(mesh, Uprev, tU0, L, D, w, bUo)
         if reborder(U, ws, m, n, pw, tp0) == 0:
             lagged = False
         else:
             res = residual(rhs, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws)
+            have_f = True
     else:
         lagged = False
     need = not lagged  # factor before the next update
@@ -986,6 +1010,8 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
     last_du = np.inf
     last_newton = False
     est = np.inf
+    # cost of a factorization in chord iterations (measured: ~4.6 for n = 2, ~8 for n = 13)
+    fact_cost = 4.0 + 0.3 * n
     while True:
         if not need and not np.isfinite(res):
             return -1, 0, -1
@@ -999,7 +1025,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
                     # the factorization is too far from the accepted point for its Floquet
                     # multipliers: factor here (as plain Newton always did)
                     res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L,
-                                   D, w, ws)
+                                   D, w, ws, True)
                     sgn = condensed_solve(U, ws, m, False)
                     cnt[0] += 1
                     if sgn == 0 or not np.isfinite(res):
@@ -1013,7 +1039,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
             need = True  # chord iterations converged: a Newton update finishes
         if need:
             res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
-                           ws)
+                           ws, have_f)
             if not np.isfinite(res):
                 return -1, 0, -1
             sgn = condensed_solve(U, ws, m, False)
@@ -1053,18 +1079,37 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
         it += 1
         theta = du / last_du if not newton and last_du > 0.0 else 1.0
         est = theta / (1.0 - theta) * du if theta < 1.0 else np.inf
+        if newton:
+            d_fact = du
         if use_chord and not newton and du > chord * last_du:
             # slow contraction: a Jacobian of an earlier step is refreshed; with one of this
             # step, plain Newton for the rest of the solve
             if fresh:
                 use_chord = False
             need = True
+        elif use_chord and not newton and est > target * (1.0 + umax):
+            # refactor here if that is predicted cheaper: chord contraction is ~ K |u_fact - u*|,
+            # so a Jacobian at this iterate (error ~ est) contracts by theta est / d_fact,
+            # and its Newton update leaves an error ~ that contraction times est
+            tgt = target * (1.0 + umax)
+            k_chord = math.log(tgt / est) / math.log(theta) if theta > 0.0 else 0.0
+            th_new = theta * est / d_fact
+            e_new = th_new * est
+            k_new = 0.0
+            if e_new > tgt and th_new > 0.0:
+                k_new = math.log(tgt / e_new) / math.log(th_new)
+            if fact_cost + k_new < k_chord:
+                need = True
         if not use_chord:
             need = True
         last_du = du
         last_newton = newton
         fact_here = False
-        res = residual(rhs, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws)
+        if need and not newton:
+            have_f = False  # the factorization that follows computes the residual
+        else:
+            res = residual(rhs, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws)
+            have_f = True
     return -1, 0, -1
 
 
@@ -1251,7 +1296,7 @@ def _locate(kind, rhs, jac, has_jac, mesh, Ua, Ta, pa, kpar, tUa, tTa, tpa, ga, 
             sgood = -1.0
             located = False
             break
-        E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+        E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
         mu = multipliers_of(Mon)
         it_ = trivial_index(mu)
         g = _test_value(kind, mu, it_, tTp_out[1], sgn)
@@ -1353,8 +1398,18 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     Uguess = U.copy()
     tUn = np.empty_like(U)
     tTpn = np.empty(2)
-    iters, sgn, iters_eq = correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uguess, Uguess, tU, p[kpar], tTp[1], 0.0, pw,
-                         L, D, w, ws, tol, maxit + 5, tUn, tTpn)
+    iters = -1
+    if chord > 0.0:
+        iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uguess, Uguess, tU, p[kpar],
+                                            tTp[1], 0.0, pw, L, D, w, ws, tol, maxit + 5, tUn, tTpn, chord, False,
+                                            chord_target)
+        if iters < 0:
+            U[:, :] = Uguess
+            p[:] = p_in
+            Tp[0] = T_in
+    if iters < 0:
+        iters, sgn, iters_eq = correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uguess, Uguess, tU, p[kpar], tTp[1],
+                                       0.0, pw, L, D, w, ws, tol, maxit + 5, tUn, tTpn)
     if iters < 0:
         info[I_STATUS] = ST_START_FAILED
         return
@@ -1625,7 +1680,7 @@ def profile_extrema(mesh, U, m, lo, hi):
             d = x0 + gr * (x1 - x0)
             fc = sgn * _eval_point(mesh, U, m, c, a)
             fd = sgn * _eval_point(mesh, U, m, d, a)
-            for _ in range(60):
+            for _ in range(32):  # bracket 0.618^32 ~ 2e-7 of two node gaps
                 if fc > fd:
                     x1 = d
                     d = c
