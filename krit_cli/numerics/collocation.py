@@ -62,8 +62,8 @@ SP_BPC = 4
 S_DS, S_DS_MIN, S_DS_MAX, S_TOL, S_MAXIT, S_MAXP, S_PMIN, S_PMAX = 0, 1, 2, 3, 4, 5, 6, 7
 S_TMAX, S_ADAPT, S_FLQ_TOL, S_DET_LPC, S_DET_PD, S_DET_NS, S_DET_BPC = 8, 9, 10, 11, 12, 13, 14
 S_GROWTH, S_AMP_MIN, S_LOC_TOL, S_LOC_MAXIT, S_HOM_WIN, S_PWEIGHT, S_FAST_IT = 15, 16, 17, 18, 19, 20, 21
-S_CHORD, S_LAG, S_CHORD_TARGET = 22, 23, 24
-N_SETTINGS = 25
+S_CHORD, S_LAG, S_CHORD_TARGET, S_RETRY, S_FACT_COST = 22, 23, 24, 25, 26
+N_SETTINGS = 27
 
 # --- layout of the integer info vector ---------------------------------------------------
 I_NPTS, I_STATUS, I_NSP, I_NFAIL, I_NUNLAB, I_NADAPT, I_HOMKIND, I_NEWTON_START = 0, 1, 2, 3, 4, 5, 6, 7
@@ -301,8 +301,10 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     br[:, :] = 0.0
     phase = 0.0
     arc = 0.0
+    inv2hp = 1.0 / (2.0 * hp)
     for j in range(N):
         h = mesh[j + 1] - mesh[j]
+        ih = 1.0 / h
         Ej = E[j]
         base = j * m
         for k in range(m):
@@ -324,7 +326,7 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
             rhs(xk, pp, fmk)
             pp[kpar] = pk
             for a in range(n):
-                fpk[a] = (fpk[a] - fmk[a]) / (2.0 * hp)
+                fpk[a] = (fpk[a] - fmk[a]) * inv2hp
             r0 = k * n
             for a in range(n):
                 row = r0 + a
@@ -343,7 +345,7 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
                     lij = T * L[k, i]
                     for b in range(n):
                         Ej[row, ci + b] = -lij * Jk[a, b]
-                    Ej[row, ci + a] += D[k, i] / h
+                    Ej[row, ci + a] += D[k, i] * ih
     border_rows(mesh, Uprev, tU0, L, D, w, bUo)
     for r in range(N * m + 1):
         for a in range(n):
@@ -954,7 +956,7 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
 
 @njit(cache=True)
 def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
-                 ws, tol, maxit, tU_new, tTp_new, chord, lagged, target):
+                 ws, tol, maxit, tU_new, tTp_new, chord, lagged, target, fact_cost):
     """Corrector of a continuation step: (modified) Newton on the collocation system from
     the predictor (U, T = Tp[0], p); returns like :func:`correct`.
 
@@ -1010,8 +1012,6 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
     last_du = np.inf
     last_newton = False
     est = np.inf
-    # cost of a factorization in chord iterations (measured: ~4.6 for n = 2, ~8 for n = 13)
-    fact_cost = 4.0 + 0.3 * n
     while True:
         if not need and not np.isfinite(res):
             return -1, 0, -1
@@ -1373,6 +1373,8 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     fast_it = int(sett[S_FAST_IT])
     chord = sett[S_CHORD]
     lag = sett[S_LAG] > 0.0
+    retry_plain = sett[S_RETRY] > 0.0
+    fact_cost = sett[S_FACT_COST] if sett[S_FACT_COST] > 0.0 else 4.0 + 0.3 * n
     chord_target = sett[S_CHORD_TARGET]
     max_sp = sp_kind.shape[0]
 
@@ -1402,7 +1404,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     if chord > 0.0:
         iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uguess, Uguess, tU, p[kpar],
                                             tTp[1], 0.0, pw, L, D, w, ws, tol, maxit + 5, tUn, tTpn, chord, False,
-                                            chord_target)
+                                            chord_target, fact_cost)
         if iters < 0:
             U[:, :] = Uguess
             p[:] = p_in
@@ -1528,8 +1530,8 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             p[kpar] = pa[kpar] + ds * tpa
             iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar], tpa,
                                                 ds, pw, L, D, w, ws, tol, maxit, tUn, tTpn, chord,
-                                                have_fact and lag, chord_target)
-            if iters < 0 and chord > 0.0:
+                                                have_fact and lag, chord_target, fact_cost)
+            if iters < 0 and chord > 0.0 and retry_plain:
                 # chord iterations failed: retry the same step with plain Newton
                 for r in range(Nm1):
                     for a in range(n):
@@ -1539,7 +1541,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
                 p[kpar] = pa[kpar] + ds * tpa
                 iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar],
                                                     tpa, ds, pw, L, D, w, ws, tol, maxit, tUn, tTpn, 0.0, False,
-                                                    chord_target)
+                                                    chord_target, fact_cost)
             have_fact = iters >= 0 and Tp[0] > 0.0  # ws holds the factorization of the last Newton iteration
             if iters >= 0 and Tp[0] > 0.0:
                 break

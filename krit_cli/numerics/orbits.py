@@ -69,6 +69,8 @@ class OrbitSettings:
     chord_contraction: float = 0.5  # chord iterations while updates shrink by this factor (0: full Newton)
     lag_jacobian: bool = False  # a step's chord iterations start from the previous step's factorization
     chord_target: float = 1e-12  # chord iterations stop at this estimated error (relative to 1 + max|u|)
+    factorization_cost: float = 0.0  # in chord iterations, for the refactorization decision (0: 4 + 0.3 n)
+    retry_plain: bool = False  # after a failed chord corrector, retry the same step with plain Newton before halving
     amplitude_min: float = 1e-7  # stop ("shrank to an equilibrium") below this max-min
     locate_tol: float = 1e-7  # relative, on the arclength position of a special point
     locate_max_iter: int = 40
@@ -103,6 +105,8 @@ class OrbitSettings:
         s[col.S_CHORD] = self.chord_contraction
         s[col.S_LAG] = float(self.lag_jacobian)
         s[col.S_CHORD_TARGET] = self.chord_target
+        s[col.S_RETRY] = float(self.retry_plain)
+        s[col.S_FACT_COST] = self.factorization_cost
         return s
 
 
