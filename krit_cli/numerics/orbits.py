@@ -14,6 +14,7 @@ from enum import IntEnum
 import numpy as np
 
 from . import collocation as col
+from .derivatives import jacobian_entry
 from .floquet import floquet_entry
 from .shooting import flow_samples, shoot_kernel, variational_samples
 
@@ -127,6 +128,7 @@ class OrbitStart:
     tp: float
     ncol: int
     source: str = ""
+    note: str = ""  # how the start was made (e.g. the normal-form amplitude, or why it fell back)
 
     @property
     def ntst(self) -> int:
@@ -236,8 +238,8 @@ def orbit_from_hopf(funcs, x_hopf, param_value, omega, q, p, param_index, amplit
     point with A q = i omega q (q scaled to |q| = 1), direction along Re(q e^{2 pi i tau}).
 
     The continuation kernel corrects it at fixed amplitude a (the component along the
-    direction), solving for T and the parameter. A rule of thumb is
-    a ~ sqrt(|dp| / |l1|) for a parameter offset dp from the Hopf point."""
+    direction), solving for T and the parameter. :func:`orbit_from_hopf_auto` chooses a and
+    the parameter offset from the first Lyapunov coefficient."""
     q = np.asarray(q, dtype=np.complex128)
     q = q / np.linalg.norm(q)
     # rotate q so that Re q and Im q are orthogonal and |Re q| >= |Im q| (fixes the phase)
@@ -255,12 +257,153 @@ def orbit_from_hopf(funcs, x_hopf, param_value, omega, q, p, param_index, amplit
                       ncol, source)
 
 
-def orbit_from_special_point(funcs, sp, p, param_index, amplitude=1e-3, *, ntst=50, ncol=4) -> OrbitStart:
+def _equilibrium_near(funcs, x0, p, iters=8):
+    """Newton on f(x, p) = 0 from x0 (model Jacobian); None if it does not converge."""
+    n = x0.shape[0]
+    x = _f64(x0).copy()
+    f = np.empty(n)
+    J = np.empty((n, n))
+    for _ in range(iters):
+        funcs.rhs(x, p, f)
+        jacobian_entry(funcs.rhs, funcs.jac, bool(funcs.has_jac), x, p, J)
+        try:
+            dx = np.linalg.solve(J, -f)
+        except np.linalg.LinAlgError:
+            return None
+        x += dx
+        if np.max(np.abs(dx)) <= 1e-13 * (1.0 + np.max(np.abs(x))):
+            return x
+    funcs.rhs(x, p, f)
+    return x if np.max(np.abs(f)) <= 1e-10 * (1.0 + np.max(np.abs(x))) else None
+
+
+def _critical_eigenvalue(funcs, x, p, omega):
+    n = x.shape[0]
+    J = np.empty((n, n))
+    jacobian_entry(funcs.rhs, funcs.jac, bool(funcs.has_jac), _f64(x), p, J)
+    ev = np.linalg.eigvals(J)
+    return ev[int(np.argmin(np.abs(ev - 1j * omega)))]
+
+
+def hopf_transversality(funcs, x_hopf, param_value, omega, p, param_index, tangent=None, rel_step=1e-4):
+    """d Re(lambda)/d(param) of the critical eigenvalue at a Hopf point, by central differences
+    over the equilibria at param_value +- h (Newton-corrected from the branch tangent when
+    given), so the error is O(h^2). NaN if an equilibrium is not found."""
+    x_hopf = _f64(x_hopf)
+    n = x_hopf.shape[0]
+    h = rel_step * max(1.0, abs(param_value))
+    dxdp = np.zeros(n)
+    if tangent is not None and abs(tangent[n]) > 1e-12:
+        dxdp = np.asarray(tangent[:n], dtype=float) / float(tangent[n])
+    re = []
+    for sgn in (1.0, -1.0):
+        pv = _f64(p).copy()
+        pv[param_index] = param_value + sgn * h
+        xe = _equilibrium_near(funcs, x_hopf + sgn * h * dxdp, pv)
+        if xe is None:
+            return np.nan
+        re.append(_critical_eigenvalue(funcs, xe, pv, omega).real)
+    return (re[0] - re[1]) / (2.0 * h)
+
+
+@dataclass
+class HopfAmplitude:
+    """Normal-form start of the orbit family at a Hopf point (see :func:`hopf_normal_form_start`)."""
+
+    ok: bool  # False: l1 or the transversality unusable, fall back to a fixed amplitude
+    amplitude: float  # a of x = x_e + a Re(q e^(2 pi i tau)), |q| = 1
+    dmu: float  # parameter offset from the Hopf point (its sign: the side where the orbits exist)
+    x_eq: np.ndarray | None  # equilibrium at param + dmu
+    dre_dmu: float  # d Re(lambda)/d(param)
+    message: str = ""
+
+
+def hopf_normal_form_start(funcs, x_hopf, param_value, omega, l1, p, param_index, *, dmu=None,
+                           target_amplitude=1e-2, tangent=None) -> HopfAmplitude:
+    """Amplitude and parameter offset of the small orbits born at a Hopf point, from the Hopf
+    normal form rho' = rho (beta + omega l1 rho^2), beta = Re(lambda)'(mu_H) dmu (Kuznetsov,
+    *Elements of Applied Bifurcation Theory*, sec. 3.5): rho^2 = -beta / (omega l1).
+
+    krit's l1 (:func:`bifurcation.lyapunov_coefficient`) normalises the eigenvector to
+    <q, q> = 1/2 and x = x_e + 2 Re(z q) + O(|z|^2), |z| = rho; with the unit eigenvector q1
+    = sqrt(2) q of :func:`orbit_from_hopf`, x = x_e + sqrt(2) rho Re(q1 e^(i theta)), so
+
+        a = sqrt(2) rho = sqrt(-2 Re(lambda)' dmu / (omega l1)).
+
+    The orbits exist where dmu has the sign of -l1 Re(lambda)'. With ``dmu`` None, |dmu| is
+    chosen to give ``target_amplitude``; a given ``dmu`` is used with its size only."""
+    x_hopf = _f64(x_hopf)
+    dre = hopf_transversality(funcs, x_hopf, param_value, omega, p, param_index, tangent)
+    bad = None
+    if not np.isfinite(l1):
+        bad = "the first Lyapunov coefficient is not finite"
+    elif not np.isfinite(dre) or abs(dre) < 1e-12:
+        bad = f"the critical eigenvalue crosses the imaginary axis with zero speed (d Re(lambda)/dp = {dre:.3g})"
+    if bad is None:
+        side = -np.sign(l1 * dre)
+        if dmu is None:
+            dmu_abs = omega * abs(l1) * target_amplitude**2 / (2.0 * abs(dre))
+            if dmu_abs < 1e-10 * max(1.0, abs(param_value)):
+                bad = f"l1 = {l1:.3g} is ~0 (degenerate Hopf point)"
+        else:
+            dmu_abs = abs(float(dmu))
+        if bad is None:
+            a = np.sqrt(2.0 * abs(dre) * dmu_abs / (omega * abs(l1)))
+            if not np.isfinite(a) or a > 0.5 * (1.0 + np.max(np.abs(x_hopf))):
+                bad = f"l1 = {l1:.3g} is ~0 (degenerate Hopf point): normal-form amplitude {a:.3g}"
+    if bad is None:
+        d = float(side * dmu_abs)
+        pv = _f64(p).copy()
+        pv[param_index] = param_value + d
+        dxdp = np.zeros_like(x_hopf)
+        n = x_hopf.shape[0]
+        if tangent is not None and abs(tangent[n]) > 1e-12:
+            dxdp = np.asarray(tangent[:n], dtype=float) / float(tangent[n])
+        xe = _equilibrium_near(funcs, x_hopf + d * dxdp, pv)
+        if xe is None:
+            bad = "no equilibrium found at the offset parameter"
+        else:
+            return HopfAmplitude(True, float(a), d, xe, float(dre))
+    return HopfAmplitude(False, np.nan, 0.0, None, float(dre), bad)
+
+
+def orbit_from_hopf_auto(funcs, x_hopf, param_value, omega, q, l1, p, param_index, *, dmu=None,
+                         target_amplitude=1e-2, fallback_amplitude=1e-3, tangent=None, ntst=50, ncol=4,
+                         source="Hopf point") -> tuple[OrbitStart, HopfAmplitude]:
+    """:func:`orbit_from_hopf` at the normal-form amplitude and parameter offset of
+    :func:`hopf_normal_form_start` (centred on the equilibrium there); when l1 or the
+    transversality is unusable, the fixed ``fallback_amplitude`` at the Hopf point (the
+    returned HopfAmplitude has ok False and says why)."""
+    hf = hopf_normal_form_start(funcs, x_hopf, param_value, omega, l1, p, param_index, dmu=dmu,
+                                target_amplitude=target_amplitude, tangent=tangent)
+    if not hf.ok:
+        hf.message = f"normal-form start not used ({hf.message}); fixed amplitude {fallback_amplitude:g}"
+        return orbit_from_hopf(funcs, x_hopf, param_value, omega, q, p, param_index, fallback_amplitude, ntst=ntst,
+                               ncol=ncol, source=source), hf
+    st = orbit_from_hopf(funcs, hf.x_eq, param_value + hf.dmu, omega, q, p, param_index, hf.amplitude, ntst=ntst,
+                         ncol=ncol, source=source)
+    hf.message = (f"normal-form start: amplitude {hf.amplitude:.4g} at parameter offset {hf.dmu:.4g} "
+                  f"(l1 = {l1:.4g}, dRe(lambda)/dp = {hf.dre_dmu:.4g})")
+    return st, hf
+
+
+def orbit_from_special_point(funcs, sp, p, param_index, amplitude=1e-3, *, ntst=50, ncol=4, dmu=None,
+                             target_amplitude=1e-2, fallback_amplitude=1e-3) -> OrbitStart:
     """:func:`orbit_from_hopf` from a Hopf ``SpecialPoint`` of an equilibrium branch
-    (uses sp.x, sp.param, sp.omega, sp.eigvec)."""
+    (uses sp.x, sp.param, sp.omega, sp.eigvec). ``amplitude="auto"``: the normal-form start of
+    :func:`orbit_from_hopf_auto` (uses sp.l1 and sp.tangent too); what was done goes to
+    ``start.note``."""
     if sp.eigvec is None or not np.isfinite(sp.omega) or sp.omega <= 0.0:
         raise ValueError("the special point carries no Hopf frequency / eigenvector")
     src = f"HB of branch {sp.branch_id} at {sp.param:.8g}"
+    if isinstance(amplitude, str):
+        if amplitude != "auto":
+            raise ValueError(f"amplitude must be a number or 'auto', got {amplitude!r}")
+        st, hf = orbit_from_hopf_auto(funcs, sp.x, sp.param, sp.omega, sp.eigvec, sp.l1, p, param_index, dmu=dmu,
+                                      target_amplitude=target_amplitude, fallback_amplitude=fallback_amplitude,
+                                      tangent=sp.tangent, ntst=ntst, ncol=ncol, source=src)
+        st.note = hf.message
+        return st
     return orbit_from_hopf(funcs, sp.x, sp.param, sp.omega, sp.eigvec, p, param_index, amplitude, ntst=ntst,
                            ncol=ncol, source=src)
 
@@ -274,7 +417,8 @@ def regrid_start(start: OrbitStart, ntst: int, ncol: int) -> OrbitStart:
     tU = np.empty((tn.size, n))
     col.interpolate_profile(_f64(start.mesh), _f64(start.U), start.ncol, tn, U)
     col.interpolate_profile(_f64(start.mesh), _f64(start.tU), start.ncol, tn, tU)
-    return OrbitStart(mesh, U, start.T, start.p.copy(), start.param_index, tU, start.tT, start.tp, ncol, start.source)
+    return OrbitStart(mesh, U, start.T, start.p.copy(), start.param_index, tU, start.tT, start.tp, ncol, start.source,
+                      start.note)
 
 
 def estimate_period(t, x) -> float:

@@ -358,6 +358,8 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
         try:
             start = orbit_from_special_point(model.funcs, sp, result.p, k, amplitude=o.amplitude, ntst=o.ntst,
                                              ncol=o.ncol)
+            if "not used" in start.note:
+                result.warnings.append(f"orbit family {label}: {start.note}")
         except ValueError as exc:
             result.failures.append(f"orbit family {label}: no start at the Hopf point: {exc}")
             continue

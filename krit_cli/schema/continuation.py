@@ -105,11 +105,14 @@ class OrbitsSpec(Strict):
     )
     ntst: int = Field(50, ge=4, le=2000, description="mesh intervals over one period [count]")
     ncol: int = Field(4, ge=2, le=7, description="collocation points per interval [count]")
-    amplitude: PositiveFloat = Field(
+    amplitude: Union[PositiveFloat, Literal["auto"]] = Field(
         1e-3,
         description=(
             "size of the first orbit [internal state units]: x = x_H + a Re(q e^(2 pi i t/T)) with the "
-            "critical eigenvector normalised to |q| = 1, so about the largest deviation from the Hopf equilibrium"
+            "critical eigenvector normalised to |q| = 1, so about the largest deviation from the Hopf equilibrium; "
+            "'auto': a = 1e-2 at the parameter offset predicted by the Hopf normal form from the first Lyapunov "
+            "coefficient, on the side where the orbits exist (falls back to 1e-3 at the Hopf point, with a warning, "
+            "when l1 is not finite or ~0)"
         ),
     )
     ds: PositiveFloat = Field(
