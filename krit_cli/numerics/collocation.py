@@ -70,6 +70,7 @@ I_NPTS, I_STATUS, I_NSP, I_NFAIL, I_NUNLAB, I_NADAPT, I_HOMKIND, I_NEWTON_START 
 I_NFACT, I_NCHORD = 8, 9  # Jacobian factorizations and chord iterations over the whole run
 N_INFO = 10
 
+FWD_STEP = math.sqrt(np.finfo(np.float64).eps)  # forward-difference step of df/dp in continuation steps
 NRHS = 2  # right-hand sides in every solve: Newton update and tangent
 #: chord iterations stop, and full Newton finishes, once updates are <= CHORD_FINISH * 1e-6
 #: (1 + max|u|), the size below which the quadratic acceptance of a Newton update applies
@@ -273,12 +274,17 @@ def border_rows(mesh, Uprev, tU0, L, D, w, bUo):
 
 
 @njit(cache=True)
-def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws, reuse_f=False):
+def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws, reuse_f=False,
+             borders_ready=False, central_dp=True):
     """Residual and condensation-ready Jacobian blocks of the collocation system.
 
     Fills ``E`` (interval blocks with the two right-hand sides -F and 0) and the bordering
     rows (phase, arclength). Returns the inf-norm of the residual. ``reuse_f``: f at the
-    Gauss points is taken from the last :func:`residual`, which was at this same (U, p)."""
+    Gauss points is taken from the last :func:`residual`, which was at this same (U, p);
+    ``borders_ready``: ``bUo`` already holds :func:`border_rows` of (Uprev, tU0).
+    df/dp (the p column) by central differences, or with ``central_dp`` False by forward
+    differences with step sqrt(eps) (one evaluation less per Gauss point; relative error
+    ~1e-8, which only changes the Newton contraction, not the solution)."""
     E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = mesh.shape[0] - 1
     n = U.shape[1]
@@ -296,12 +302,16 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     fmk = np.empty(n)
     pk = p[kpar]
     hp = FD_STEP * max(1.0, abs(pk))
+    if not central_dp:
+        hp = FWD_STEP * max(1.0, abs(pk))
+        hp = (pk + hp) - pk  # exactly representable step
     res = 0.0
     bg[:, :] = 0.0
     br[:, :] = 0.0
     phase = 0.0
     arc = 0.0
     inv2hp = 1.0 / (2.0 * hp)
+    inv1hp = 1.0 / hp
     for j in range(N):
         h = mesh[j + 1] - mesh[j]
         ih = 1.0 / h
@@ -322,11 +332,15 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
             # df/dp by central differences (as derivatives.param_derivative), no allocation
             pp[kpar] = pk + hp
             rhs(xk, pp, fpk)
-            pp[kpar] = pk - hp
-            rhs(xk, pp, fmk)
+            if central_dp:
+                pp[kpar] = pk - hp
+                rhs(xk, pp, fmk)
+                for a in range(n):
+                    fpk[a] = (fpk[a] - fmk[a]) * inv2hp
+            else:
+                for a in range(n):
+                    fpk[a] = (fpk[a] - fk[a]) * inv1hp
             pp[kpar] = pk
-            for a in range(n):
-                fpk[a] = (fpk[a] - fmk[a]) * inv2hp
             r0 = k * n
             for a in range(n):
                 row = r0 + a
@@ -346,7 +360,8 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
                     for b in range(n):
                         Ej[row, ci + b] = -lij * Jk[a, b]
                     Ej[row, ci + a] += D[k, i] * ih
-    border_rows(mesh, Uprev, tU0, L, D, w, bUo)
+    if not borders_ready:
+        border_rows(mesh, Uprev, tU0, L, D, w, bUo)
     for r in range(N * m + 1):
         for a in range(n):
             bU[0, r, a] = bUo[0, r, a]
@@ -986,6 +1001,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
     use_chord = chord > 0.0
     res = np.inf
     have_f = False  # the last residual() was at the current iterate
+    border_rows(mesh, Uprev, tU0, L, D, w, bUo)  # the same for every iterate of the step
     d_fact = np.inf  # distance of the factorization point from the solution (~ its Newton update)
     if lagged and use_chord:
         # the lagged factorization is at the previous point, ~ the predictor displacement away
@@ -993,7 +1009,6 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
         for r in range(Nm1):
             for a in range(n):
                 d_fact = max(d_fact, abs(U[r, a] - Uprev[r, a]))
-        border_rows(mesh, Uprev, tU0, L, D, w, bUo)
         if reborder(U, ws, m, n, pw, tp0) == 0:
             lagged = False
         else:
@@ -1025,7 +1040,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
                     # the factorization is too far from the accepted point for its Floquet
                     # multipliers: factor here (as plain Newton always did)
                     res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L,
-                                   D, w, ws, True)
+                                   D, w, ws, True, True, False)
                     sgn = condensed_solve(U, ws, m, False)
                     cnt[0] += 1
                     if sgn == 0 or not np.isfinite(res):
@@ -1039,7 +1054,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
             need = True  # chord iterations converged: a Newton update finishes
         if need:
             res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
-                           ws, have_f)
+                           ws, have_f, True, False)
             if not np.isfinite(res):
                 return -1, 0, -1
             sgn = condensed_solve(U, ws, m, False)
@@ -1682,7 +1697,7 @@ def profile_extrema(mesh, U, m, lo, hi):
             d = x0 + gr * (x1 - x0)
             fc = sgn * _eval_point(mesh, U, m, c, a)
             fd = sgn * _eval_point(mesh, U, m, d, a)
-            for _ in range(32):  # bracket 0.618^32 ~ 2e-7 of two node gaps
+            for _ in range(24):  # bracket 0.618^24 ~ 1e-5 of two node gaps: value error ~1e-13 relative
                 if fc > fd:
                     x1 = d
                     d = c
