@@ -3,8 +3,11 @@
 Prints microseconds per continuation step for the A->B reaction (2 states) and the 13-state
 ``chain13`` model, with plain Newton and with the default chord (modified) Newton, the number of
 Jacobian factorizations and chord iterations per step, the per-iteration breakdown (assembly /
-interior condensation / reduced solve / Floquet; chord residual / replayed solve), and the
-linear scaling of the condensed solve in NTST.
+interior condensation / reduced solve incl. the back-substitution of both right-hand sides /
+Floquet; chord residual / replayed solve), and the linear scaling of the condensed solve in NTST.
+A step of the default corrector: one factorization at the predictor, chord iterations to an
+error estimate ~1e-12, one Newton update whose factorization also gives the tangent and the
+monodromy matrix (a third factorization only where the cost model predicts it cheaper).
 
 Run: python benchmarks/bench_orbits.py
 Targets: <= 250 us/step (A->B), <= 20 ms/step (13 states). Times are process CPU time

@@ -1674,6 +1674,28 @@ def _eval_point(mesh, U, m, t, a):
     return v
 
 
+@njit(cache=True)
+def _eval_near(mesh, U, m, t, a, j0, lw):
+    """:func:`_eval_point` with the interval searched from ``j0`` (a neighbour of t) and the
+    Lagrange weights lw[i] = 1 / prod_{q != i} (i - q) precomputed."""
+    N = mesh.shape[0] - 1
+    t = t - math.floor(t)
+    j = min(max(j0, 0), N - 1)
+    while j > 0 and t < mesh[j]:
+        j -= 1
+    while j < N - 1 and t > mesh[j + 1]:
+        j += 1
+    sm = (t - mesh[j]) / (mesh[j + 1] - mesh[j]) * m
+    v = 0.0
+    for i in range(m + 1):
+        li = lw[i]
+        for q in range(m + 1):
+            if q != i:
+                li *= sm - q
+        v += li * U[j * m + i, a]
+    return v
+
+
 @njit(types.void(F64_1D, F64_2D, types.int64, F64_1D, F64_1D), cache=True)
 def profile_extrema(mesh, U, m, lo, hi):
     """Min and max over one period of each component of the collocation polynomial: the
@@ -1682,6 +1704,13 @@ def profile_extrema(mesh, U, m, lo, hi):
     tn = node_times(mesh, m)
     nn = tn.shape[0] - 1
     gr = 0.5 * (math.sqrt(5.0) - 1.0)
+    lw = np.empty(m + 1)
+    for i in range(m + 1):
+        d = 1.0
+        for q in range(m + 1):
+            if q != i:
+                d *= i - q
+        lw[i] = 1.0 / d
     for a in range(n):
         for sgn in (-1.0, 1.0):
             best = -np.inf
@@ -1693,23 +1722,24 @@ def profile_extrema(mesh, U, m, lo, hi):
                     qb = q
             x0 = tn[qb - 1] - 1.0 if qb == 0 else tn[qb - 1]
             x1 = tn[qb + 1]
+            j0 = qb // m
             c = x1 - gr * (x1 - x0)
             d = x0 + gr * (x1 - x0)
-            fc = sgn * _eval_point(mesh, U, m, c, a)
-            fd = sgn * _eval_point(mesh, U, m, d, a)
+            fc = sgn * _eval_near(mesh, U, m, c, a, j0, lw)
+            fd = sgn * _eval_near(mesh, U, m, d, a, j0, lw)
             for _ in range(24):  # bracket 0.618^24 ~ 1e-5 of two node gaps: value error ~1e-13 relative
                 if fc > fd:
                     x1 = d
                     d = c
                     fd = fc
                     c = x1 - gr * (x1 - x0)
-                    fc = sgn * _eval_point(mesh, U, m, c, a)
+                    fc = sgn * _eval_near(mesh, U, m, c, a, j0, lw)
                 else:
                     x0 = c
                     c = d
                     fc = fd
                     d = x0 + gr * (x1 - x0)
-                    fd = sgn * _eval_point(mesh, U, m, d, a)
+                    fd = sgn * _eval_near(mesh, U, m, d, a, j0, lw)
             best = max(best, fc, fd)
             if sgn > 0.0:
                 hi[a] = best
@@ -1733,8 +1763,11 @@ def timing_entry(rhs, jac, has_jac, mesh, U, T, p, kpar, L, D, w, mode, reps):
     ws = alloc_workspace(N, m, n)
     tU = U.copy()
     acc = 0.0
+    border_rows(mesh, U, tU, L, D, w, ws[23])  # once per step in correct_step
     for _ in range(reps):
-        acc += assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, U, U, tU, p[kpar], 0.0, 0.0, 1.0, L, D, w, ws)
+        # as in the step corrector: borders ready, forward-difference df/dp
+        acc += assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, U, U, tU, p[kpar], 0.0, 0.0, 1.0, L, D, w, ws,
+                        False, True, False)
         if mode == 1:
             acc += condense_interior(ws, m, n)
         elif mode == 4 or mode == 5:

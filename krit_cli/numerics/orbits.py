@@ -491,10 +491,12 @@ def _make_orbits(o_p, o_T, o_mesh, o_U, o_mu, o_triv, o_iter, npts, ncol) -> lis
     itriv = np.argmin(dist, axis=1)
     modulus = np.abs(mu)
     modulus[np.arange(npts), itriv] = 0.0
-    stable = np.all(modulus < 1.0, axis=1)
+    stable = np.all(modulus < 1.0, axis=1).tolist()
+    t = o_T[:npts, None] * times
+    amp = hi - lo
+    par, per, triv, its = o_p[:npts].tolist(), o_T[:npts].tolist(), o_triv[:npts].tolist(), o_iter[:npts].tolist()
     return [
-        Orbit(float(o_p[i]), float(o_T[i]), o_T[i] * times[i], o_U[i], mu[i], float(o_triv[i]), bool(stable[i]),
-              lo[i], hi[i], hi[i] - lo[i], o_mesh[i], int(o_iter[i]))
+        Orbit(par[i], per[i], t[i], o_U[i], mu[i], triv[i], stable[i], lo[i], hi[i], amp[i], o_mesh[i], its[i])
         for i in range(npts)
     ]
 
