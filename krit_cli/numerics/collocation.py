@@ -62,8 +62,8 @@ SP_BPC = 4
 S_DS, S_DS_MIN, S_DS_MAX, S_TOL, S_MAXIT, S_MAXP, S_PMIN, S_PMAX = 0, 1, 2, 3, 4, 5, 6, 7
 S_TMAX, S_ADAPT, S_FLQ_TOL, S_DET_LPC, S_DET_PD, S_DET_NS, S_DET_BPC = 8, 9, 10, 11, 12, 13, 14
 S_GROWTH, S_AMP_MIN, S_LOC_TOL, S_LOC_MAXIT, S_HOM_WIN, S_PWEIGHT, S_FAST_IT = 15, 16, 17, 18, 19, 20, 21
-S_CHORD, S_LAG, S_CHORD_TARGET, S_RETRY, S_FACT_COST = 22, 23, 24, 25, 26
-N_SETTINGS = 27
+S_CHORD, S_LAG, S_CHORD_TARGET, S_RETRY, S_FACT_COST, S_QUAD = 22, 23, 24, 25, 26, 27
+N_SETTINGS = 28
 
 # --- layout of the integer info vector ---------------------------------------------------
 I_NPTS, I_STATUS, I_NSP, I_NFAIL, I_NUNLAB, I_NADAPT, I_HOMKIND, I_NEWTON_START = 0, 1, 2, 3, 4, 5, 6, 7
@@ -1389,6 +1389,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     chord = sett[S_CHORD]
     lag = sett[S_LAG] > 0.0
     retry_plain = sett[S_RETRY] > 0.0
+    quad_pred = sett[S_QUAD] > 0.0
     fact_cost = sett[S_FACT_COST] if sett[S_FACT_COST] > 0.0 else 4.0 + 0.3 * n
     chord_target = sett[S_CHORD_TARGET]
     max_sp = sp_kind.shape[0]
@@ -1450,6 +1451,11 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     triv = abs(mu[itv] - 1.0)
 
     have_fact = True  # ws holds the factorization of the start's last Newton iteration
+    have_b = False  # a previous point for the quadratic predictor
+    ds_b = 1.0
+    Ub = np.empty_like(U)
+    Tb = 0.0
+    pb = 0.0
     Ulo = np.empty_like(U)
     tUlo = np.empty_like(U)
     tTplo = np.empty(2)
@@ -1529,7 +1535,17 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             tUa[:, :] = tU
             info[I_NADAPT] += 1
             have_fact = False  # the factored Jacobian is of the old mesh
+            have_b = False  # ... and so is the point before
         # ---- predictor-corrector step -----------------------------------------------------
+        # quadratic predictor u_a + s t_a + s^2 c through the previous point u_b, which lies
+        # at u_a - ds_b t_a + ds_b^2 c (error O(s^3) instead of O(s^2) of the tangent
+        # predictor); the corrected point does not depend on it (the arclength hyperplane
+        # through u_a normal to t_a fixes it)
+        use_quad = quad_pred and have_b
+        if use_quad:
+            Ub[:, :] = Ua
+            Tb = Ta
+            pb = pa[kpar]
         Ua[:, :] = U
         tUa[:, :] = tU
         pa[:] = p
@@ -1537,12 +1553,15 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
         tTa = tTp[0]
         tpa = tTp[1]
         while True:
+            c2 = (ds / ds_b) ** 2 if use_quad else 0.0
             for r in range(Nm1):
                 for a in range(n):
                     U[r, a] = Ua[r, a] + ds * tUa[r, a]
-            Tp[0] = Ta + ds * tTa
+                    if use_quad:
+                        U[r, a] += c2 * (Ub[r, a] - Ua[r, a] + ds_b * tUa[r, a])
+            Tp[0] = Ta + ds * tTa + c2 * (Tb - Ta + ds_b * tTa)
             p[:] = pa
-            p[kpar] = pa[kpar] + ds * tpa
+            p[kpar] = pa[kpar] + ds * tpa + c2 * (pb - pa[kpar] + ds_b * tpa)
             iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar], tpa,
                                                 ds, pw, L, D, w, ws, tol, maxit, tUn, tTpn, chord,
                                                 have_fact and lag, chord_target, fact_cost)
@@ -1570,6 +1589,8 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             Tp[0] = Ta
             status = ST_STEP_TOO_SMALL
             break
+        have_b = True  # Ua now holds the point before the accepted one, ds_b the step between
+        ds_b = ds
         tU[:, :] = tUn
         tTp[:] = tTpn
         o_iter[npts] = iters

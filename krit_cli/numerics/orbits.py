@@ -71,6 +71,7 @@ class OrbitSettings:
     lag_jacobian: bool = False  # a step's chord iterations start from the previous step's factorization
     chord_target: float = 1e-12  # chord iterations stop at this estimated error (relative to 1 + max|u|)
     factorization_cost: float = 0.0  # in chord iterations, for the refactorization decision (0: 4 + 0.3 n)
+    quadratic_predictor: bool = True  # predictor through the previous orbit too (else the tangent only)
     retry_plain: bool = False  # after a failed chord corrector, retry the same step with plain Newton before halving
     amplitude_min: float = 1e-7  # stop ("shrank to an equilibrium") below this max-min
     locate_tol: float = 1e-7  # relative, on the arclength position of a special point
@@ -108,6 +109,7 @@ class OrbitSettings:
         s[col.S_CHORD_TARGET] = self.chord_target
         s[col.S_RETRY] = float(self.retry_plain)
         s[col.S_FACT_COST] = self.factorization_cost
+        s[col.S_QUAD] = float(self.quadratic_predictor)
         return s
 
 
