@@ -319,3 +319,72 @@ def test_chord_newton_reproduces_plain_newton_on_the_normal_form():
     assert runs[0.0].chord_iterations == 0 and runs[0.5].chord_iterations > 0
     assert runs[0.5].factorizations < runs[0.0].factorizations
     assert runs[0.5].params.max() > 0.2 and runs[0.0].params.max() > 0.2
+
+
+@pytest.mark.parametrize("ncol", [1, 3, 4])
+def test_reborder_matches_dense_solve_with_the_new_borders(ncol):
+    """A factorization re-bordered with new phase / arclength rows (the previous step's
+    Jacobian reused for the next step) solves exactly like a dense solve of the Jacobian at
+    the factored point with the new borders: chord update J_new(U)^{-1} (-F_new(U2)) and
+    tangent J_new(U)^{-1} e_arclength, to 1e-9 relative."""
+    m = get_model("lorenz")
+    rng = np.random.default_rng(3)
+    N, n = 8, 3
+    p = np.array([20.0, 10.0, 8.0 / 3.0])
+    z, w, L, D, cm = col.collocation_matrices(ncol)
+    mesh = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0.02, 0.98, N - 1)]))
+    U = rng.normal(size=(N * ncol + 1, n))
+    U[-1] = U[0]
+    Up, tU = U + 0.01 * rng.normal(size=U.shape), rng.normal(size=U.shape)
+    Up2, tU2 = U + 0.02 * rng.normal(size=U.shape), rng.normal(size=U.shape)
+    U2 = U + 0.05 * rng.normal(size=U.shape)
+    p2 = p.copy()
+    p2[0] = 20.3
+    T, T2 = 2.0, 2.1
+    mn, ncl = ncol * n, (ncol + 1) * n + 4
+
+    def blocks(UU, TT, pp):
+        E = np.zeros((N, mn, ncl))
+        bU = np.zeros((2, N * ncol + 1, n))
+        bg, br = np.zeros((2, 2)), np.zeros((2, 2))
+        sol, solg, Mon = np.zeros((2, N * ncol + 1, n)), np.zeros((2, 2)), np.zeros((n, n))
+        col.system_entry(m.rhs, m.jac, True, mesh, UU, TT, pp, 0, Up2, Up2, tU2, 19.5, -0.4, 0.1, L, D, w,
+                         E, bU, bg, br, sol, solg, Mon)
+        A, rhs = _dense_from_blocks(E, bU, bg, br, N, ncol, n)
+        rhs[N * ncol * n: N * ncol * n + n, 0] = -(UU[-1] - UU[0])
+        return A, rhs
+
+    A1, rhs1 = blocks(U, T, p)
+    A2, rhs2 = blocks(U2, T2, p2)
+    sol = np.zeros((2, N * ncol + 1, n))
+    solg = np.zeros((2, 2))
+    res = col.reborder_entry(m.rhs, m.jac, True, mesh, U, T, p, 0, Up, Up, tU, 19.0, 0.3, 0.1, L, D, w,
+                             Up2, tU2, 19.5, -0.4, U2, T2, p2, sol, solg)
+    assert abs(res - np.max(np.abs(rhs2[:, 0]))) < 1e-12 * max(1.0, res)
+    ref = np.linalg.solve(A1, rhs2[:, 0])
+    got = np.concatenate([sol[0].ravel(), solg[0]])
+    assert np.max(np.abs(got - ref)) < 1e-9 * max(1.0, np.max(np.abs(ref)))
+    tref = np.linalg.solve(A1, rhs1[:, 1])
+    tgot = np.concatenate([sol[1].ravel(), solg[1]])
+    assert np.max(np.abs(tgot - tref)) < 1e-9 * max(1.0, np.max(np.abs(tref)))
+
+
+@pytest.mark.parametrize("settings", [dict(lag_jacobian=True), dict(quadratic_predictor=False),
+                                      dict(chord_contraction=0.0)])
+def test_corrector_variants_meet_the_normal_form(settings):
+    """The corrector options (previous step's Jacobian re-bordered, tangent-only predictor,
+    plain Newton) all meet the closed-form radius, period and multiplier to 1e-8."""
+    m = get_model("hopf_normal_form")
+    p = np.array([0.0, 1.3, -1.0, 0.7])
+    w_, c, d = p[1], p[2], p[3]
+    st = O.orbit_from_hopf(m.funcs, np.zeros(2), 0.0, 1.3, np.array([1.0, -1j]), p, 0, amplitude=0.02, ntst=50)
+    s = O.OrbitSettings(ntst=50, max_points=25, ds=0.05, ds_max=0.2, param_max=0.6, **settings)
+    br = O.continue_orbits(m.funcs, st, p, 0, s)
+    assert br.status.ok and br.params.max() > 0.2, br.message
+    for o in br.orbits:
+        r = np.sqrt(-o.param / c)
+        assert np.max(np.abs(np.hypot(o.x[:, 0], o.x[:, 1]) - r)) < 1e-8
+        assert abs(o.period - 2 * np.pi / (w_ + d * r * r)) < 1e-8
+        nontriv = o.multipliers[np.argmax(np.abs(o.multipliers - 1.0))]
+        assert abs(nontriv - np.exp(-2.0 * o.param * o.period)) < 1e-8
+        assert o.trivial_error < 1e-8

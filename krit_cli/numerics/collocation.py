@@ -1864,3 +1864,32 @@ def chord_entry(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0,
     sol_out[:, :, :] = ws[8]
     solg_out[:, :] = ws[9]
     return res
+
+
+@njit(
+    types.float64(RHS_TYPE, JAC_TYPE, types.boolean, F64_1D, F64_2D, types.float64, F64_1D, types.int64, F64_2D,
+                  F64_2D, F64_2D, types.float64, types.float64, types.float64, F64_2D, F64_2D, F64_1D,
+                  F64_2D, F64_2D, types.float64, types.float64, F64_2D, types.float64, F64_1D, F64_3D, F64_2D),
+    cache=True,
+)
+def reborder_entry(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, L, D, w,
+                   Uprev2, tU02, p02, tp02, U2, T2, p2, sol_out, solg_out):
+    """Python-callable (tests): factor the collocation Jacobian at (U, T, p) bordered with
+    (Uprev, tU0, tp0), re-border it with (Uprev2, tU02, tp02) (:func:`reborder`), then one
+    chord step at (U2, T2, p2) with the new borders (U0 = Uprev2, p0 = p02, same ds). The
+    update goes to sol_out[0], solg_out[0], the tangent of the re-bordered factorization to
+    sol_out[1], solg_out[1]. Returns the residual inf-norm at (U2, T2, p2)."""
+    m = L.shape[0]
+    n = U.shape[1]
+    N = mesh.shape[0] - 1
+    ws = alloc_workspace(N, m, n)
+    assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, 1.0, L, D, w, ws)
+    condensed_solve(U, ws, m, False)
+    border_rows(mesh, Uprev2, tU02, L, D, w, ws[23])
+    reborder(U, ws, m, n, 1.0, tp02)
+    res = residual(rhs, mesh, U2, T2, p2, kpar, Uprev2, Uprev2, tU02, p02, tp02, ds, 1.0, L, D, w, ws)
+    chord_solve(U2, ws, m)
+    _back_substitute(ws, m, n, 1)
+    sol_out[:, :, :] = ws[8]
+    solg_out[:, :] = ws[9]
+    return res
