@@ -1040,7 +1040,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
                     # the factorization is too far from the accepted point for its Floquet
                     # multipliers: factor here (as plain Newton always did)
                     res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L,
-                                   D, w, ws, True, True, False)
+                                   D, w, ws, have_f, True, False)
                     sgn = condensed_solve(U, ws, m, False)
                     cnt[0] += 1
                     if sgn == 0 or not np.isfinite(res):
@@ -1122,6 +1122,10 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
         fact_here = False
         if need and not newton:
             have_f = False  # the factorization that follows computes the residual
+        elif newton and du <= 10.0 * tol * (1.0 + umax):
+            # accepted at the top of the loop as a tiny Newton update whatever the residual
+            have_f = False
+            res = 0.0
         else:
             res = residual(rhs, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws)
             have_f = True
@@ -1527,15 +1531,15 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             newmesh = adapted_mesh(mesh, U, cm)
             U = _remesh(mesh, newmesh, U, m)
             tU = _remesh(mesh, newmesh, tU, m)
+            if have_b:
+                Ua[:, :] = _remesh(mesh, newmesh, Ua, m)  # the point before, for the quadratic predictor
             mesh[:] = newmesh
             nrm = math.sqrt(_l2dot(mesh, tU, tU, L, w, m) + pw * tTp[1] ** 2)
             tU /= nrm
             tTp /= nrm
-            Ua[:, :] = U
             tUa[:, :] = tU
             info[I_NADAPT] += 1
             have_fact = False  # the factored Jacobian is of the old mesh
-            have_b = False  # ... and so is the point before
         # ---- predictor-corrector step -----------------------------------------------------
         # quadratic predictor u_a + s t_a + s^2 c through the previous point u_b, which lies
         # at u_a - ds_b t_a + ds_b^2 c (error O(s^3) instead of O(s^2) of the tangent
