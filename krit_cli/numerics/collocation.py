@@ -1531,15 +1531,17 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             newmesh = adapted_mesh(mesh, U, cm)
             U = _remesh(mesh, newmesh, U, m)
             tU = _remesh(mesh, newmesh, tU, m)
-            if have_b:
-                Ua[:, :] = _remesh(mesh, newmesh, Ua, m)  # the point before, for the quadratic predictor
             mesh[:] = newmesh
             nrm = math.sqrt(_l2dot(mesh, tU, tU, L, w, m) + pw * tTp[1] ** 2)
             tU /= nrm
             tTp /= nrm
+            Ua[:, :] = U
             tUa[:, :] = tU
             info[I_NADAPT] += 1
             have_fact = False  # the factored Jacobian is of the old mesh
+            # the point before is of the old mesh: the tangent predictor for the next step
+            # (re-meshing it too saved ~1% and changed the step sequence near range ends)
+            have_b = False
         # ---- predictor-corrector step -----------------------------------------------------
         # quadratic predictor u_a + s t_a + s^2 c through the previous point u_b, which lies
         # at u_a - ds_b t_a + ds_b^2 c (error O(s^3) instead of O(s^2) of the tangent
