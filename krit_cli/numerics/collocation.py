@@ -62,14 +62,15 @@ SP_BPC = 4
 S_DS, S_DS_MIN, S_DS_MAX, S_TOL, S_MAXIT, S_MAXP, S_PMIN, S_PMAX = 0, 1, 2, 3, 4, 5, 6, 7
 S_TMAX, S_ADAPT, S_FLQ_TOL, S_DET_LPC, S_DET_PD, S_DET_NS, S_DET_BPC = 8, 9, 10, 11, 12, 13, 14
 S_GROWTH, S_AMP_MIN, S_LOC_TOL, S_LOC_MAXIT, S_HOM_WIN, S_PWEIGHT, S_FAST_IT = 15, 16, 17, 18, 19, 20, 21
-S_CHORD = 22
-N_SETTINGS = 23
+S_CHORD, S_LAG, S_CHORD_TARGET, S_RETRY, S_FACT_COST, S_QUAD = 22, 23, 24, 25, 26, 27
+N_SETTINGS = 28
 
 # --- layout of the integer info vector ---------------------------------------------------
 I_NPTS, I_STATUS, I_NSP, I_NFAIL, I_NUNLAB, I_NADAPT, I_HOMKIND, I_NEWTON_START = 0, 1, 2, 3, 4, 5, 6, 7
 I_NFACT, I_NCHORD = 8, 9  # Jacobian factorizations and chord iterations over the whole run
 N_INFO = 10
 
+FWD_STEP = math.sqrt(np.finfo(np.float64).eps)  # forward-difference step of df/dp in continuation steps
 NRHS = 2  # right-hand sides in every solve: Newton update and tangent
 #: chord iterations stop, and full Newton finishes, once updates are <= CHORD_FINISH * 1e-6
 #: (1 + max|u|), the size below which the quadratic acceptance of a Newton update applies
@@ -220,7 +221,11 @@ def alloc_workspace(N, m, n):
     pivS = np.zeros(n, dtype=np.int64)
     cnt = np.zeros(2, dtype=np.int64)  # factorizations (full Newton iterations), chord iterations
     bUo = np.zeros((2, N * m + 1, n))  # bordering rows as assembled (before condensation)
-    return E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo
+    ipE = np.zeros((N, ni))  # inverse pivots of the condensed interval rows
+    ipW = np.zeros((N, n))  # ... and of the sweep rows
+    Fk = np.zeros((N, mn))  # f(x) at the Gauss points of the last residual (see :func:`assemble`)
+    return (E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt,
+            bUo, ipE, ipW, Fk)
 
 
 @njit(cache=True)
@@ -245,12 +250,42 @@ def _l2dot(mesh, A, B, L, w, m):
 
 
 @njit(cache=True)
-def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws):
+def border_rows(mesh, Uprev, tU0, L, D, w, bUo):
+    """Coefficients of the two bordering rows (Gauss quadrature of the collocation
+    polynomials): phase int <x, x_prev'> dt -> bUo[0], arclength int <x, tau_U> dt -> bUo[1]."""
+    N = mesh.shape[0] - 1
+    n = Uprev.shape[1]
+    m = L.shape[0]
+    m1 = m + 1
+    bUo[:, :, :] = 0.0
+    for j in range(N):
+        h = mesh[j + 1] - mesh[j]
+        base = j * m
+        for k in range(m):
+            for a in range(n):
+                dprev = 0.0
+                tv = 0.0
+                for i in range(m1):
+                    dprev += D[k, i] * Uprev[base + i, a]
+                    tv += L[k, i] * tU0[base + i, a]
+                for i in range(m1):
+                    bUo[0, base + i, a] += w[k] * L[k, i] * dprev
+                    bUo[1, base + i, a] += h * w[k] * L[k, i] * tv
+
+
+@njit(cache=True)
+def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws, reuse_f=False,
+             borders_ready=False, central_dp=True):
     """Residual and condensation-ready Jacobian blocks of the collocation system.
 
     Fills ``E`` (interval blocks with the two right-hand sides -F and 0) and the bordering
-    rows (phase, arclength). Returns the inf-norm of the residual."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    rows (phase, arclength). Returns the inf-norm of the residual. ``reuse_f``: f at the
+    Gauss points is taken from the last :func:`residual`, which was at this same (U, p);
+    ``borders_ready``: ``bUo`` already holds :func:`border_rows` of (Uprev, tU0).
+    df/dp (the p column) by central differences, or with ``central_dp`` False by forward
+    differences with step sqrt(eps) (one evaluation less per Gauss point; relative error
+    ~1e-8, which only changes the Newton contraction, not the solution)."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = mesh.shape[0] - 1
     n = U.shape[1]
     m = L.shape[0]
@@ -267,14 +302,19 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     fmk = np.empty(n)
     pk = p[kpar]
     hp = FD_STEP * max(1.0, abs(pk))
+    if not central_dp:
+        hp = FWD_STEP * max(1.0, abs(pk))
+        hp = (pk + hp) - pk  # exactly representable step
     res = 0.0
-    bU[:, :, :] = 0.0
     bg[:, :] = 0.0
     br[:, :] = 0.0
     phase = 0.0
     arc = 0.0
+    inv2hp = 1.0 / (2.0 * hp)
+    inv1hp = 1.0 / hp
     for j in range(N):
         h = mesh[j + 1] - mesh[j]
+        ih = 1.0 / h
         Ej = E[j]
         base = j * m
         for k in range(m):
@@ -283,16 +323,24 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
                 for i in range(m1):
                     v += L[k, i] * U[base + i, a]
                 xk[a] = v
-            rhs(xk, pp, fk)
+            if reuse_f:
+                for a in range(n):
+                    fk[a] = Fk[j, k * n + a]
+            else:
+                rhs(xk, pp, fk)
             jacobian(rhs, jac, has_jac, xk, pp, Jk)
             # df/dp by central differences (as derivatives.param_derivative), no allocation
             pp[kpar] = pk + hp
             rhs(xk, pp, fpk)
-            pp[kpar] = pk - hp
-            rhs(xk, pp, fmk)
+            if central_dp:
+                pp[kpar] = pk - hp
+                rhs(xk, pp, fmk)
+                for a in range(n):
+                    fpk[a] = (fpk[a] - fmk[a]) * inv2hp
+            else:
+                for a in range(n):
+                    fpk[a] = (fpk[a] - fk[a]) * inv1hp
             pp[kpar] = pk
-            for a in range(n):
-                fpk[a] = (fpk[a] - fmk[a]) / (2.0 * hp)
             r0 = k * n
             for a in range(n):
                 row = r0 + a
@@ -311,23 +359,15 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
                     lij = T * L[k, i]
                     for b in range(n):
                         Ej[row, ci + b] = -lij * Jk[a, b]
-                    Ej[row, ci + a] += D[k, i] / h
-            # bordering rows at this Gauss point
-            for a in range(n):
-                dprev = 0.0
-                tv = 0.0
-                for i in range(m1):
-                    dprev += D[k, i] * Uprev[base + i, a]
-                    tv += L[k, i] * tU0[base + i, a]
-                for i in range(m1):
-                    bU[0, base + i, a] += w[k] * L[k, i] * dprev
-                    bU[1, base + i, a] += h * w[k] * L[k, i] * tv
+                    Ej[row, ci + a] += D[k, i] * ih
+    if not borders_ready:
+        border_rows(mesh, Uprev, tU0, L, D, w, bUo)
     for r in range(N * m + 1):
         for a in range(n):
-            phase += bU[0, r, a] * U[r, a]
-            arc += bU[1, r, a] * (U[r, a] - U0[r, a])
-            bUo[0, r, a] = bU[0, r, a]
-            bUo[1, r, a] = bU[1, r, a]
+            bU[0, r, a] = bUo[0, r, a]
+            bU[1, r, a] = bUo[1, r, a]
+            phase += bUo[0, r, a] * U[r, a]
+            arc += bUo[1, r, a] * (U[r, a] - U0[r, a])
     arc += pw * tp0 * (p[kpar] - p0) - ds
     bg[1, 1] = pw * tp0
     br[0, 0] = -phase
@@ -361,48 +401,145 @@ def condensed_solve(U, ws, m, backsub=True):
 
 @njit(cache=True)
 def condense_interior(ws, m, n):
-    """Step 1 of :func:`condensed_solve`: eliminate the interior nodes of every interval."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
-    R = NRHS
+    """Step 1 of :func:`condensed_solve`: eliminate the interior nodes of every interval
+    (and, by :func:`_border_interior`, from the two bordering rows)."""
+    E = ws[0]
+    pivE = ws[11]
+    ipE = ws[24]
     N = E.shape[0]
     mn = m * n
-    cT = (m + 1) * n
-    cr = cT + 2
     ni = (m - 1) * n
     sign = 1
-    for j in range(N):
-        Ej = E[j]
-        if ni > 0:
+    if ni > 0:
+        for j in range(N):
+            Ej = E[j]
             sg = _eliminate(Ej, 0, mn, n, ni, pivE[j])
             if sg == 0:
                 return 0
             sign *= sg
-            base = j * m
-            for b in range(2):
-                for q in range(ni):
-                    node = base + 1 + q // n
-                    comp = q % n
-                    c = bU[b, node, comp]
-                    if c == 0.0:
-                        fE[j, b, q] = 0.0
-                        continue
-                    f = c / Ej[q, n + q]
-                    fE[j, b, q] = f
-                    for cc in range(n):
-                        bU[b, base, cc] -= f * Ej[q, cc]
-                    for cc in range(n + q, cT):
-                        bU[b, base + cc // n, cc % n] -= f * Ej[q, cc]
-                    bg[b, 0] -= f * Ej[q, cT]
-                    bg[b, 1] -= f * Ej[q, cT + 1]
-                    for r in range(R):
-                        br[b, r] -= f * Ej[q, cr + r]
+            for q in range(ni):
+                ipE[j, q] = 1.0 / Ej[q, n + q]
+    _border_interior(ws, m, n)
     return sign
+
+
+@njit(cache=True)
+def _border_interior(ws, m, n):
+    """Eliminate the interior nodes from the bordering rows (bU, bg, br) with the
+    condensed interval rows of E; the multipliers go to fE (for :func:`chord_solve`)."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
+    R = NRHS
+    N = E.shape[0]
+    cT = (m + 1) * n
+    cr = cT + 2
+    ni = (m - 1) * n
+    for b in range(2):
+        bUf = bU[b].reshape(-1)  # flat (N m + 1) n view: node i, component a at i n + a
+        for j in range(N):
+            Ej = E[j]
+            o = j * m * n
+            for q in range(ni):
+                c = bUf[o + n + q]
+                if c == 0.0:
+                    fE[j, b, q] = 0.0
+                    continue
+                f = c * ipE[j, q]
+                fE[j, b, q] = f
+                for cc in range(n):
+                    bUf[o + cc] -= f * Ej[q, cc]
+                for cc in range(n + q, cT):
+                    bUf[o + cc] -= f * Ej[q, cc]
+                bg[b, 0] -= f * Ej[q, cT]
+                bg[b, 1] -= f * Ej[q, cT + 1]
+                for r in range(R):
+                    br[b, r] -= f * Ej[q, cr + r]
+
+
+@njit(cache=True)
+def _border_sweep(ws, m, n):
+    """Eliminate the mesh nodes X_1 .. X_{N-1} from the bordering rows with the sweep rows
+    Q; the multipliers go to fW (for :func:`chord_solve`)."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
+    R = NRHS
+    N = E.shape[0]
+    for j in range(1, N):
+        Qj = Q[j]
+        node = j * m
+        nxt = (j + 1) * m
+        for b in range(2):
+            for q in range(n):
+                c = bU[b, node, q]
+                if c == 0.0:
+                    fW[j, b, q] = 0.0
+                    continue
+                f = c * ipW[j, q]
+                fW[j, b, q] = f
+                for cc in range(n):
+                    bU[b, 0, cc] -= f * Qj[q, cc]
+                for cc in range(q, n):
+                    bU[b, node, cc] -= f * Qj[q, n + cc]
+                for cc in range(n):
+                    bU[b, nxt, cc] -= f * Qj[q, 2 * n + cc]
+                bg[b, 0] -= f * Qj[q, 3 * n]
+                bg[b, 1] -= f * Qj[q, 3 * n + 1]
+                for r in range(R):
+                    br[b, r] -= f * Qj[q, 3 * n + 2 + r]
+
+
+@njit(cache=True)
+def _final_system(U, ws, m, n):
+    """Step 3: the dense (2n + 2) system in X_0, X_N, T, p (carried sweep rows S,
+    periodicity, the two condensed bordering rows), factored in place. Returns its sign."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
+    R = NRHS
+    N = E.shape[0]
+    nf = 2 * n + 2
+    Fm[:, :] = 0.0
+    for a in range(n):
+        for b in range(2 * n + 2):
+            Fm[a, b] = S[a, b]
+        for r in range(R):
+            Fm[a, nf + r] = S[a, 2 * n + 2 + r]
+        # periodicity: X_N - X_0 = -(U_N - U_0)
+        Fm[n + a, a] = -1.0
+        Fm[n + a, n + a] = 1.0
+        Fm[n + a, nf] = -(U[N * m, a] - U[0, a])
+    for b in range(2):
+        row = 2 * n + b
+        for cc in range(n):
+            Fm[row, cc] = bU[b, 0, cc]
+            Fm[row, n + cc] = bU[b, N * m, cc]
+        Fm[row, 2 * n] = bg[b, 0]
+        Fm[row, 2 * n + 1] = bg[b, 1]
+        for r in range(R):
+            Fm[row, nf + r] = br[b, r]
+    return _eliminate(Fm, 0, nf, 0, nf, pivF)
+
+
+@njit(cache=True)
+def reborder(U, ws, m, n, pw, tp0):
+    """Re-border a factored Jacobian: keep the condensed collocation and periodicity rows
+    (Jacobian of an earlier point) and eliminate new bordering rows, those of ``bUo`` (see
+    :func:`border_rows`) with the parameter entry pw tp0 of the arclength row, through the
+    recorded factors; the tangent right-hand side is e_arclength. Afterwards
+    :func:`chord_solve` and the tangent back-substitution solve with the new borders
+    (Keller's bordering; AUTO and MATCONT keep the Jacobian of the last Newton iteration in
+    the same way). Returns the sign of the new final dense system."""
+    bU, bg, br, bUo = ws[1], ws[2], ws[3], ws[23]
+    bU[:, :, :] = bUo
+    bg[:, :] = 0.0
+    bg[1, 1] = pw * tp0
+    br[:, :] = 0.0
+    br[1, 1] = 1.0
+    _border_interior(ws, m, n)
+    _border_sweep(ws, m, n)
+    return _final_system(U, ws, m, n)
 
 
 @njit(cache=True)
 def reduced_solve(U, ws, m, backsub=True):
     """Steps 2-3 of :func:`condensed_solve`: sweep, final dense system, back-substitution."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     R = NRHS
     N = E.shape[0]
     n = U.shape[1]
@@ -426,11 +563,12 @@ def reduced_solve(U, ws, m, backsub=True):
     # W columns: X_0 [0,n), X_j [n,2n), X_{j+1} [2n,3n), g [3n,3n+2), rhs [3n+2, ...)
     for j in range(1, N):
         Ej = E[j]
-        W[:, :] = 0.0
         for a in range(n):
             for b in range(n):
                 W[a, b] = S[a, b]
                 W[a, n + b] = S[a, n + b]
+                W[a, 2 * n + b] = 0.0
+                W[n + a, b] = 0.0
             W[a, 3 * n] = S[a, 2 * n]
             W[a, 3 * n + 1] = S[a, 2 * n + 1]
             for r in range(R):
@@ -448,6 +586,7 @@ def reduced_solve(U, ws, m, backsub=True):
             return 0
         sign *= sg
         for a in range(n):
+            ipW[j, a] = 1.0 / W[a, n + a]
             for q in range(n):
                 Lb[j, a, q] = W[n + a, n + q]
         Qj = Q[j]
@@ -462,27 +601,7 @@ def reduced_solve(U, ws, m, backsub=True):
             S[a, 2 * n + 1] = W[n + a, 3 * n + 1]
             for r in range(R):
                 S[a, 2 * n + 2 + r] = W[n + a, 3 * n + 2 + r]
-        # eliminate X_j from the bordering rows
-        node = j * m
-        nxt = (j + 1) * m
-        for b in range(2):
-            for q in range(n):
-                c = bU[b, node, q]
-                if c == 0.0:
-                    fW[j, b, q] = 0.0
-                    continue
-                f = c / Qj[q, n + q]
-                fW[j, b, q] = f
-                for cc in range(n):
-                    bU[b, 0, cc] -= f * Qj[q, cc]
-                for cc in range(q, n):
-                    bU[b, node, cc] -= f * Qj[q, n + cc]
-                for cc in range(n):
-                    bU[b, nxt, cc] -= f * Qj[q, 2 * n + cc]
-                bg[b, 0] -= f * Qj[q, 3 * n]
-                bg[b, 1] -= f * Qj[q, 3 * n + 1]
-                for r in range(R):
-                    br[b, r] -= f * Qj[q, 3 * n + 2 + r]
+    _border_sweep(ws, m, n)
     # ---- monodromy M = -P_N^{-1} P_0 -------------------------------------------------------
     PP = np.empty((n, 2 * n))
     for a in range(n):
@@ -499,27 +618,7 @@ def reduced_solve(U, ws, m, backsub=True):
                     v -= PP[q, cc] * Mon[cc, c]
                 Mon[q, c] = v / PP[q, q]
     # ---- 3. final dense system in X_0, X_N, T, p --------------------------------------------
-    nf = 2 * n + 2
-    Fm[:, :] = 0.0
-    for a in range(n):
-        for b in range(2 * n + 2):
-            Fm[a, b] = S[a, b]
-        for r in range(R):
-            Fm[a, nf + r] = S[a, 2 * n + 2 + r]
-        # periodicity: X_N - X_0 = -(U_N - U_0)
-        Fm[n + a, a] = -1.0
-        Fm[n + a, n + a] = 1.0
-        Fm[n + a, nf] = -(U[N * m, a] - U[0, a])
-    for b in range(2):
-        row = 2 * n + b
-        for cc in range(n):
-            Fm[row, cc] = bU[b, 0, cc]
-            Fm[row, n + cc] = bU[b, N * m, cc]
-        Fm[row, 2 * n] = bg[b, 0]
-        Fm[row, 2 * n + 1] = bg[b, 1]
-        for r in range(R):
-            Fm[row, nf + r] = br[b, r]
-    sg = _eliminate(Fm, 0, nf, 0, nf, pivF)
+    sg = _final_system(U, ws, m, n)
     if sg == 0:
         return 0
     sign *= sg
@@ -533,7 +632,7 @@ def reduced_solve(U, ws, m, backsub=True):
 def _back_substitute(ws, m, n, r):
     """Right-hand side ``r``: triangular solve of the final dense system, then the mesh
     nodes X_{N-1} .. X_1 (sweep rows Q) and the interior nodes (interval rows E)."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = E.shape[0]
     mn = m * n
     cT = (m + 1) * n
@@ -563,19 +662,21 @@ def _back_substitute(ws, m, n, r):
             v -= Qj[q, 3 * n] * solg[r, 0] + Qj[q, 3 * n + 1] * solg[r, 1]
             for cc in range(q + 1, n):
                 v -= Qj[q, n + cc] * sol[r, node, cc]
-            sol[r, node, q] = v / Qj[q, n + q]
-    # interior nodes of every interval
+            sol[r, node, q] = v * ipW[j, q]
+    # interior nodes of every interval (flat view: node i, component a at i n + a)
+    sf = sol[r].reshape(-1)
+    g0 = solg[r, 0]
+    g1 = solg[r, 1]
     for j in range(N):
         Ej = E[j]
-        base = j * m
+        o = j * m * n
         for q in range(ni - 1, -1, -1):
-            v = Ej[q, cr + r]
+            v = Ej[q, cr + r] - Ej[q, cT] * g0 - Ej[q, cT + 1] * g1
             for cc in range(n):
-                v -= Ej[q, cc] * sol[r, base, cc] + Ej[q, mn + cc] * sol[r, base + m, cc]
-            v -= Ej[q, cT] * solg[r, 0] + Ej[q, cT + 1] * solg[r, 1]
+                v -= Ej[q, cc] * sf[o + cc] + Ej[q, mn + cc] * sf[o + mn + cc]
             for cc in range(q + 1, ni):
-                v -= Ej[q, n + cc] * sol[r, base + 1 + cc // n, cc % n]
-            sol[r, base + 1 + q // n, q % n] = v / Ej[q, n + q]
+                v -= Ej[q, n + cc] * sf[o + n + cc]
+            sf[o + n + q] = v * ipE[j, q]
 
 
 @njit(cache=True)
@@ -585,7 +686,7 @@ def residual(rhs, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
     ``brr[2n]``, ``brr[2n + 1]``. Returns the same inf-norm as :func:`assemble`. The phase
     and arclength rows (linear in U, fixed by Uprev, tU0) are those saved by the last
     :func:`assemble` with the same Uprev, U0, tU0, which :func:`correct` guarantees."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = mesh.shape[0] - 1
     n = U.shape[1]
     m = L.shape[0]
@@ -607,6 +708,8 @@ def residual(rhs, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
                 xk[a] = v
             rhs(xk, p, fk)
             r0 = k * n
+            for a in range(n):
+                Fk[j, r0 + a] = fk[a]
             for a in range(n):
                 dv = 0.0
                 for i in range(m1):
@@ -642,7 +745,7 @@ def chord_solve(U, ws, m):
     replaying its recorded eliminations (interior condensation, sweep, final dense system)
     on the new right-hand side and back-substituting. The update goes to sol[0], solg[0];
     the tangent (sol[1]) and the monodromy are left as they were."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     N = E.shape[0]
     n = U.shape[1]
     mn = m * n
@@ -774,7 +877,7 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     accepted point is always factored itself, so the tangent, the monodromy matrix and the
     determinant sign are exactly those of plain Newton. The third value is
     :func:`_newton_equivalent`; for plain Newton, the number of updates."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
     m = L.shape[0]
     Nm1 = U.shape[0]
     n = U.shape[1]
@@ -863,6 +966,169 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
             use_chord = False  # slow contraction: plain Newton for the rest of this solve
         full = not use_chord or (not fresh and du <= CHORD_FINISH * small)
         last_du = du
+    return -1, 0, -1
+
+
+@njit(cache=True)
+def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
+                 ws, tol, maxit, tU_new, tTp_new, chord, lagged, target, fact_cost):
+    """Corrector of a continuation step: (modified) Newton on the collocation system from
+    the predictor (U, T = Tp[0], p); returns like :func:`correct`.
+
+    ``lagged``: ``ws`` holds the factored Jacobian of the previous step's last Newton
+    iteration; it is re-bordered with this step's phase and arclength rows
+    (:func:`reborder`) and the iteration starts with chord updates from it, so that a step
+    whose predictor is good costs one factorization. Otherwise the first update is a Newton
+    update at the predictor. Chord updates go on while they shrink by at least ``chord``;
+    slower contraction refactors at the current iterate (a lagged Jacobian) or switches to
+    plain Newton (a Jacobian of this step). Once chord updates are <= CHORD_FINISH 1e-6
+    (1 + max|u|) a Newton update finishes. Acceptance (the criteria of :func:`correct`) is
+    tested on the residual at the point reached by a Newton update; that point is accepted
+    with the tangent, monodromy matrix and determinant sign of the factorization which gave
+    the update, taken at the iterate before it, at most 1e-6 (1 + max|u|) away (AUTO does
+    the same with its last Newton iteration). ``chord`` = 0: plain Newton, one
+    factorization per update."""
+    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
+    m = L.shape[0]
+    Nm1 = U.shape[0]
+    n = U.shape[1]
+    umax = 0.0
+    for r in range(Nm1):
+        for a in range(n):
+            umax = max(umax, abs(U[r, a]))
+    umax = max(umax, abs(Tp[0]), abs(p[kpar]))
+    small = 1e-6 * (1.0 + umax)
+    use_chord = chord > 0.0
+    res = np.inf
+    have_f = False  # the last residual() was at the current iterate
+    border_rows(mesh, Uprev, tU0, L, D, w, bUo)  # the same for every iterate of the step
+    d_fact = np.inf  # distance of the factorization point from the solution (~ its Newton update)
+    if lagged and use_chord:
+        # the lagged factorization is at the previous point, ~ the predictor displacement away
+        d_fact = abs(p[kpar] - p0)
+        for r in range(Nm1):
+            for a in range(n):
+                d_fact = max(d_fact, abs(U[r, a] - Uprev[r, a]))
+        if reborder(U, ws, m, n, pw, tp0) == 0:
+            lagged = False
+        else:
+            res = residual(rhs, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws)
+            have_f = True
+    else:
+        lagged = False
+    need = not lagged  # factor before the next update
+    fresh = False  # the factorization in ws is of an iterate of this step
+    fact_here = False  # ... of the current iterate
+    sgn = 0
+    work = 0.0
+    it = 0
+    du0 = 0.0
+    du1 = 0.0
+    last_du = np.inf
+    last_newton = False
+    est = np.inf
+    while True:
+        if not need and not np.isfinite(res):
+            return -1, 0, -1
+        scale = 1.0 + abs(Tp[0])
+        tiny_res = res <= 1e-3 * tol * scale
+        if it > 0 and last_newton:
+            tiny_du = last_du <= 10.0 * tol * (1.0 + umax)
+            quad = res <= tol * scale and last_du <= small
+            if tiny_res or tiny_du or quad:
+                if last_du > 10.0 * target * (1.0 + umax):
+                    # the factorization is too far from the accepted point for its Floquet
+                    # multipliers: factor here (as plain Newton always did)
+                    res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L,
+                                   D, w, ws, have_f, True, False)
+                    sgn = condensed_solve(U, ws, m, False)
+                    cnt[0] += 1
+                    if sgn == 0 or not np.isfinite(res):
+                        return -1, 0, -1
+                _back_substitute(ws, m, n, 1)  # tangent of the factorization that gave the update
+                if not _unit_tangent(mesh, sol, solg, L, w, m, pw, tU_new, tTp_new):
+                    return -1, 0, -1
+                keq = _newton_equivalent(it, du0, du1, small, maxit) if chord > 0.0 else it
+                return it, sgn, keq
+        if it > 0 and not last_newton and (est <= target * (1.0 + umax) or tiny_res):
+            need = True  # chord iterations converged: a Newton update finishes
+        if need:
+            res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
+                           ws, have_f, True, False)
+            if not np.isfinite(res):
+                return -1, 0, -1
+            sgn = condensed_solve(U, ws, m, False)
+            cnt[0] += 1
+            if sgn == 0:
+                return -1, 0, -1
+            need = False
+            fresh = True
+            fact_here = True
+        if fact_here:
+            _back_substitute(ws, m, n, 0)  # Newton update
+        else:
+            chord_solve(U, ws, m)
+            cnt[1] += 1
+        if work >= maxit:
+            break
+        newton = fact_here
+        du = 0.0
+        for r in range(Nm1):
+            for a in range(n):
+                d = sol[0, r, a]
+                U[r, a] += d
+                if abs(d) > du:
+                    du = abs(d)
+        Tp[0] += solg[0, 0]
+        p[kpar] += solg[0, 1]
+        du = max(du, abs(solg[0, 0]), abs(solg[0, 1]))
+        if not np.isfinite(du):
+            return -1, 0, -1
+        if it > 2 and du > 2.0 * last_du:
+            return -1, 0, -1  # diverging
+        work += 1.0 if newton else 0.5
+        if it == 0:
+            du0 = du
+        elif it == 1:
+            du1 = du
+        it += 1
+        theta = du / last_du if not newton and last_du > 0.0 else 1.0
+        est = theta / (1.0 - theta) * du if theta < 1.0 else np.inf
+        if newton:
+            d_fact = du
+        if use_chord and not newton and du > chord * last_du:
+            # slow contraction: a Jacobian of an earlier step is refreshed; with one of this
+            # step, plain Newton for the rest of the solve
+            if fresh:
+                use_chord = False
+            need = True
+        elif use_chord and not newton and est > target * (1.0 + umax):
+            # refactor here if that is predicted cheaper: chord contraction is ~ K |u_fact - u*|,
+            # so a Jacobian at this iterate (error ~ est) contracts by theta est / d_fact,
+            # and its Newton update leaves an error ~ that contraction times est
+            tgt = target * (1.0 + umax)
+            k_chord = math.log(tgt / est) / math.log(theta) if theta > 0.0 else 0.0
+            th_new = theta * est / d_fact
+            e_new = th_new * est
+            k_new = 0.0
+            if e_new > tgt and th_new > 0.0:
+                k_new = math.log(tgt / e_new) / math.log(th_new)
+            if fact_cost + k_new < k_chord:
+                need = True
+        if not use_chord:
+            need = True
+        last_du = du
+        last_newton = newton
+        fact_here = False
+        if need and not newton:
+            have_f = False  # the factorization that follows computes the residual
+        elif newton and du <= 10.0 * tol * (1.0 + umax):
+            # accepted at the top of the loop as a tiny Newton update whatever the residual
+            have_f = False
+            res = 0.0
+        else:
+            res = residual(rhs, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w, ws)
+            have_f = True
     return -1, 0, -1
 
 
@@ -1049,7 +1315,7 @@ def _locate(kind, rhs, jac, has_jac, mesh, Ua, Ta, pa, kpar, tUa, tTa, tpa, ga, 
             sgood = -1.0
             located = False
             break
-        E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo = ws
+        E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
         mu = multipliers_of(Mon)
         it_ = trivial_index(mu)
         g = _test_value(kind, mu, it_, tTp_out[1], sgn)
@@ -1125,6 +1391,11 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     pw = sett[S_PWEIGHT]
     fast_it = int(sett[S_FAST_IT])
     chord = sett[S_CHORD]
+    lag = sett[S_LAG] > 0.0
+    retry_plain = sett[S_RETRY] > 0.0
+    quad_pred = sett[S_QUAD] > 0.0
+    fact_cost = sett[S_FACT_COST] if sett[S_FACT_COST] > 0.0 else 4.0 + 0.3 * n
+    chord_target = sett[S_CHORD_TARGET]
     max_sp = sp_kind.shape[0]
 
     ws = alloc_workspace(N, m, n)
@@ -1149,8 +1420,18 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     Uguess = U.copy()
     tUn = np.empty_like(U)
     tTpn = np.empty(2)
-    iters, sgn, iters_eq = correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uguess, Uguess, tU, p[kpar], tTp[1], 0.0, pw,
-                         L, D, w, ws, tol, maxit + 5, tUn, tTpn)
+    iters = -1
+    if chord > 0.0:
+        iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uguess, Uguess, tU, p[kpar],
+                                            tTp[1], 0.0, pw, L, D, w, ws, tol, maxit + 5, tUn, tTpn, chord, False,
+                                            chord_target, fact_cost)
+        if iters < 0:
+            U[:, :] = Uguess
+            p[:] = p_in
+            Tp[0] = T_in
+    if iters < 0:
+        iters, sgn, iters_eq = correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uguess, Uguess, tU, p[kpar], tTp[1],
+                                       0.0, pw, L, D, w, ws, tol, maxit + 5, tUn, tTpn)
     if iters < 0:
         info[I_STATUS] = ST_START_FAILED
         return
@@ -1173,6 +1454,12 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     g_bpc = sgn
     triv = abs(mu[itv] - 1.0)
 
+    have_fact = True  # ws holds the factorization of the start's last Newton iteration
+    have_b = False  # a previous point for the quadratic predictor
+    ds_b = 1.0
+    Ub = np.empty_like(U)
+    Tb = 0.0
+    pb = 0.0
     Ulo = np.empty_like(U)
     tUlo = np.empty_like(U)
     tTplo = np.empty(2)
@@ -1251,7 +1538,20 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             Ua[:, :] = U
             tUa[:, :] = tU
             info[I_NADAPT] += 1
+            have_fact = False  # the factored Jacobian is of the old mesh
+            # the point before is of the old mesh: the tangent predictor for the next step
+            # (re-meshing it too saved ~1% and changed the step sequence near range ends)
+            have_b = False
         # ---- predictor-corrector step -----------------------------------------------------
+        # quadratic predictor u_a + s t_a + s^2 c through the previous point u_b, which lies
+        # at u_a - ds_b t_a + ds_b^2 c (error O(s^3) instead of O(s^2) of the tangent
+        # predictor); the corrected point does not depend on it (the arclength hyperplane
+        # through u_a normal to t_a fixes it)
+        use_quad = quad_pred and have_b
+        if use_quad:
+            Ub[:, :] = Ua
+            Tb = Ta
+            pb = pa[kpar]
         Ua[:, :] = U
         tUa[:, :] = tU
         pa[:] = p
@@ -1259,15 +1559,19 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
         tTa = tTp[0]
         tpa = tTp[1]
         while True:
+            c2 = (ds / ds_b) ** 2 if use_quad else 0.0
             for r in range(Nm1):
                 for a in range(n):
                     U[r, a] = Ua[r, a] + ds * tUa[r, a]
-            Tp[0] = Ta + ds * tTa
+                    if use_quad:
+                        U[r, a] += c2 * (Ub[r, a] - Ua[r, a] + ds_b * tUa[r, a])
+            Tp[0] = Ta + ds * tTa + c2 * (Tb - Ta + ds_b * tTa)
             p[:] = pa
-            p[kpar] = pa[kpar] + ds * tpa
-            iters, sgn, iters_eq = correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar], tpa, ds, pw,
-                                 L, D, w, ws, tol, maxit, tUn, tTpn, chord)
-            if iters < 0 and chord > 0.0:
+            p[kpar] = pa[kpar] + ds * tpa + c2 * (pb - pa[kpar] + ds_b * tpa)
+            iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar], tpa,
+                                                ds, pw, L, D, w, ws, tol, maxit, tUn, tTpn, chord,
+                                                have_fact and lag, chord_target, fact_cost)
+            if iters < 0 and chord > 0.0 and retry_plain:
                 # chord iterations failed: retry the same step with plain Newton
                 for r in range(Nm1):
                     for a in range(n):
@@ -1275,8 +1579,10 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
                 Tp[0] = Ta + ds * tTa
                 p[:] = pa
                 p[kpar] = pa[kpar] + ds * tpa
-                iters, sgn, iters_eq = correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar], tpa, ds,
-                                               pw, L, D, w, ws, tol, maxit, tUn, tTpn, 0.0)
+                iters, sgn, iters_eq = correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Ua, Ua, tUa, pa[kpar],
+                                                    tpa, ds, pw, L, D, w, ws, tol, maxit, tUn, tTpn, 0.0, False,
+                                                    chord_target, fact_cost)
+            have_fact = iters >= 0 and Tp[0] > 0.0  # ws holds the factorization of the last Newton iteration
             if iters >= 0 and Tp[0] > 0.0:
                 break
             info[I_NFAIL] += 1
@@ -1289,6 +1595,8 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             Tp[0] = Ta
             status = ST_STEP_TOO_SMALL
             break
+        have_b = True  # Ua now holds the point before the accepted one, ds_b the step between
+        ds_b = ds
         tU[:, :] = tUn
         tTp[:] = tTpn
         o_iter[npts] = iters
@@ -1349,6 +1657,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
                     sp_mu[nsp, :] = mu_new
                     sp_test[nsp] = ds
                 sp_located[nsp] = 1 if located else 0
+                have_fact = False  # ws was used by the location
                 nsp += 1
                 info[I_NSP] = nsp
         g_lpc = gl
@@ -1392,6 +1701,28 @@ def _eval_point(mesh, U, m, t, a):
     return v
 
 
+@njit(cache=True)
+def _eval_near(mesh, U, m, t, a, j0, lw):
+    """:func:`_eval_point` with the interval searched from ``j0`` (a neighbour of t) and the
+    Lagrange weights lw[i] = 1 / prod_{q != i} (i - q) precomputed."""
+    N = mesh.shape[0] - 1
+    t = t - math.floor(t)
+    j = min(max(j0, 0), N - 1)
+    while j > 0 and t < mesh[j]:
+        j -= 1
+    while j < N - 1 and t > mesh[j + 1]:
+        j += 1
+    sm = (t - mesh[j]) / (mesh[j + 1] - mesh[j]) * m
+    v = 0.0
+    for i in range(m + 1):
+        li = lw[i]
+        for q in range(m + 1):
+            if q != i:
+                li *= sm - q
+        v += li * U[j * m + i, a]
+    return v
+
+
 @njit(types.void(F64_1D, F64_2D, types.int64, F64_1D, F64_1D), cache=True)
 def profile_extrema(mesh, U, m, lo, hi):
     """Min and max over one period of each component of the collocation polynomial: the
@@ -1400,6 +1731,13 @@ def profile_extrema(mesh, U, m, lo, hi):
     tn = node_times(mesh, m)
     nn = tn.shape[0] - 1
     gr = 0.5 * (math.sqrt(5.0) - 1.0)
+    lw = np.empty(m + 1)
+    for i in range(m + 1):
+        d = 1.0
+        for q in range(m + 1):
+            if q != i:
+                d *= i - q
+        lw[i] = 1.0 / d
     for a in range(n):
         for sgn in (-1.0, 1.0):
             best = -np.inf
@@ -1411,23 +1749,24 @@ def profile_extrema(mesh, U, m, lo, hi):
                     qb = q
             x0 = tn[qb - 1] - 1.0 if qb == 0 else tn[qb - 1]
             x1 = tn[qb + 1]
+            j0 = qb // m
             c = x1 - gr * (x1 - x0)
             d = x0 + gr * (x1 - x0)
-            fc = sgn * _eval_point(mesh, U, m, c, a)
-            fd = sgn * _eval_point(mesh, U, m, d, a)
-            for _ in range(60):
+            fc = sgn * _eval_near(mesh, U, m, c, a, j0, lw)
+            fd = sgn * _eval_near(mesh, U, m, d, a, j0, lw)
+            for _ in range(24):  # bracket 0.618^24 ~ 1e-5 of two node gaps: value error ~1e-13 relative
                 if fc > fd:
                     x1 = d
                     d = c
                     fd = fc
                     c = x1 - gr * (x1 - x0)
-                    fc = sgn * _eval_point(mesh, U, m, c, a)
+                    fc = sgn * _eval_near(mesh, U, m, c, a, j0, lw)
                 else:
                     x0 = c
                     c = d
                     fc = fd
                     d = x0 + gr * (x1 - x0)
-                    fd = sgn * _eval_point(mesh, U, m, d, a)
+                    fd = sgn * _eval_near(mesh, U, m, d, a, j0, lw)
             best = max(best, fc, fd)
             if sgn > 0.0:
                 hi[a] = best
@@ -1451,8 +1790,11 @@ def timing_entry(rhs, jac, has_jac, mesh, U, T, p, kpar, L, D, w, mode, reps):
     ws = alloc_workspace(N, m, n)
     tU = U.copy()
     acc = 0.0
+    border_rows(mesh, U, tU, L, D, w, ws[23])  # once per step in correct_step
     for _ in range(reps):
-        acc += assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, U, U, tU, p[kpar], 0.0, 0.0, 1.0, L, D, w, ws)
+        # as in the step corrector: borders ready, forward-difference df/dp
+        acc += assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, U, U, tU, p[kpar], 0.0, 0.0, 1.0, L, D, w, ws,
+                        False, True, False)
         if mode == 1:
             acc += condense_interior(ws, m, n)
         elif mode == 4 or mode == 5:
@@ -1525,6 +1867,35 @@ def chord_entry(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0,
     condensed_solve(U, ws, m)
     res = residual(rhs, mesh, U2, T2, p2, kpar, Uprev, U0, tU0, p0, tp0, ds, 1.0, L, D, w, ws)
     chord_solve(U2, ws, m)
+    sol_out[:, :, :] = ws[8]
+    solg_out[:, :] = ws[9]
+    return res
+
+
+@njit(
+    types.float64(RHS_TYPE, JAC_TYPE, types.boolean, F64_1D, F64_2D, types.float64, F64_1D, types.int64, F64_2D,
+                  F64_2D, F64_2D, types.float64, types.float64, types.float64, F64_2D, F64_2D, F64_1D,
+                  F64_2D, F64_2D, types.float64, types.float64, F64_2D, types.float64, F64_1D, F64_3D, F64_2D),
+    cache=True,
+)
+def reborder_entry(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, L, D, w,
+                   Uprev2, tU02, p02, tp02, U2, T2, p2, sol_out, solg_out):
+    """Python-callable (tests): factor the collocation Jacobian at (U, T, p) bordered with
+    (Uprev, tU0, tp0), re-border it with (Uprev2, tU02, tp02) (:func:`reborder`), then one
+    chord step at (U2, T2, p2) with the new borders (U0 = Uprev2, p0 = p02, same ds). The
+    update goes to sol_out[0], solg_out[0], the tangent of the re-bordered factorization to
+    sol_out[1], solg_out[1]. Returns the residual inf-norm at (U2, T2, p2)."""
+    m = L.shape[0]
+    n = U.shape[1]
+    N = mesh.shape[0] - 1
+    ws = alloc_workspace(N, m, n)
+    assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds, 1.0, L, D, w, ws)
+    condensed_solve(U, ws, m, False)
+    border_rows(mesh, Uprev2, tU02, L, D, w, ws[23])
+    reborder(U, ws, m, n, 1.0, tp02)
+    res = residual(rhs, mesh, U2, T2, p2, kpar, Uprev2, Uprev2, tU02, p02, tp02, ds, 1.0, L, D, w, ws)
+    chord_solve(U2, ws, m)
+    _back_substitute(ws, m, n, 1)
     sol_out[:, :, :] = ws[8]
     solg_out[:, :] = ws[9]
     return res
