@@ -289,7 +289,6 @@ def assemble(rhs, jac, has_jac, mesh, U, T, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     N = mesh.shape[0] - 1
     n = U.shape[1]
     m = L.shape[0]
-    mn = m * n
     m1 = m + 1
     cT = m1 * n
     cp = cT + 1
@@ -856,6 +855,22 @@ def _unit_tangent(mesh, sol, solg, L, w, m, pw, tU_new, tTp_new):
 
 
 @njit(cache=True)
+def _apply_update(U, Tp, p, kpar, sol, solg):
+    """Add the solved Newton/chord update (sol[0] for the profile, solg[0] = (dT, dp)) to
+    (U, T = Tp[0], p[kpar]); returns its max norm."""
+    du = 0.0
+    for r in range(U.shape[0]):
+        for a in range(U.shape[1]):
+            d = sol[0, r, a]
+            U[r, a] += d
+            if abs(d) > du:
+                du = abs(d)
+    Tp[0] += solg[0, 0]
+    p[kpar] += solg[0, 1]
+    return max(du, abs(solg[0, 0]), abs(solg[0, 1]))
+
+
+@njit(cache=True)
 def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
             ws, tol, maxit, tU_new, tTp_new, chord=0.0):
     """Newton on the collocation system from the guess (U, T = Tp[0], p). On success the
@@ -939,16 +954,7 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
         if work >= maxit:
             break
         fresh = full
-        du = 0.0
-        for r in range(Nm1):
-            for a in range(n):
-                d = sol[0, r, a]
-                U[r, a] += d
-                if abs(d) > du:
-                    du = abs(d)
-        Tp[0] += solg[0, 0]
-        p[kpar] += solg[0, 1]
-        du = max(du, abs(solg[0, 0]), abs(solg[0, 1]))
+        du = _apply_update(U, Tp, p, kpar, sol, solg)
         if not np.isfinite(du):
             return -1, 0, -1
         if it > 2 and du > 2.0 * last_du:
@@ -1072,16 +1078,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
         if work >= maxit:
             break
         newton = fact_here
-        du = 0.0
-        for r in range(Nm1):
-            for a in range(n):
-                d = sol[0, r, a]
-                U[r, a] += d
-                if abs(d) > du:
-                    du = abs(d)
-        Tp[0] += solg[0, 0]
-        p[kpar] += solg[0, 1]
-        du = max(du, abs(solg[0, 0]), abs(solg[0, 1]))
+        du = _apply_update(U, Tp, p, kpar, sol, solg)
         if not np.isfinite(du):
             return -1, 0, -1
         if it > 2 and du > 2.0 * last_du:
