@@ -211,6 +211,19 @@ def _plane_arrays(events, n: int):
     return (pn, pp, pd, pt), (regions[0] if regions else None)
 
 
+def _event_and_stop_arrays(events, stop, n: int):
+    """(plane arrays, the region event or None, ellipsoid arrays, secant arrays, secant hits) of
+    the ``events`` and ``stop`` arguments; the region may come from either, not both."""
+    planes, region_ev = _plane_arrays(events, n)
+    stopset = _as_stopset(stop)
+    if stopset.region is not None:
+        if region_ev is not None:
+            raise ValueError("give the region either as an event or in stop, not both")
+        region_ev = stopset.region
+    ell, sec, hits = _stop_arrays(stopset, n)
+    return planes, region_ev, ell, sec, hits
+
+
 def _unpack_funcs(funcs):
     funcs = getattr(funcs, "funcs", funcs)  # a Model or ModelFunctions
     rhs, jac, has_jac = funcs
@@ -304,13 +317,7 @@ def integrate(
     n = x0.shape[0]
     t0, t1 = float(t_span[0]), float(t_span[1])
     sgn = 1.0 if t1 >= t0 else -1.0
-    (pn, pp, pd, pt), region_ev = _plane_arrays(events, n)
-    stopset = _as_stopset(stop)
-    if stopset.region is not None:
-        if region_ev is not None:
-            raise ValueError("give the region either as an event or in stop, not both")
-        region_ev = stopset.region
-    (ec, eP, el), (sp, sn, sr, sd), hits = _stop_arrays(stopset, n)
+    (pn, pp, pd, pt), region_ev, (ec, eP, el), (sp, sn, sr, sd), hits = _event_and_stop_arrays(events, stop, n)
     store_steps = t_eval is None
     if t_eval is None:
         te = np.zeros(0)
@@ -417,13 +424,7 @@ def integrate_ensemble(
     X0 = np.ascontiguousarray(np.atleast_2d(X0), dtype=np.float64)
     p = np.ascontiguousarray(p, dtype=np.float64).ravel()
     N, n = X0.shape
-    (pn, pp, pd, pt), region_ev = _plane_arrays(events, n)
-    stopset = _as_stopset(stop)
-    if stopset.region is not None:
-        if region_ev is not None:
-            raise ValueError("give the region either as an event or in stop, not both")
-        region_ev = stopset.region
-    (ec, eP, el), (sp, sn, sr, sd), hits = _stop_arrays(stopset, n)
+    (pn, pp, pd, pt), region_ev, (ec, eP, el), (sp, sn, sr, sd), hits = _event_and_stop_arrays(events, stop, n)
     iopt, fopt = _options(method, rtol, atol, max_steps, h0, hmax, bound, region_ev is not None, hits, False, None)
     region = region_ev.g if region_ev is not None else no_region
     X_end = np.empty((N, n))

@@ -297,10 +297,11 @@ def _crossed(s0, s1, direction):
 
 
 @njit(cache=True)
-def _locate_plane(rc, h, normal, point, s0, s1, tol_theta, y):
-    """Root theta in (0, 1] of n.(y(theta) - x0) by the Illinois method on the dense output."""
-    a, fa = 0.0, s0
-    b, fb = 1.0, s1
+def _locate_on_dense(rc, fa, fb, tol_theta, y, on_plane, normal, point, region, p):
+    """Root theta in (0, 1] of s(y(theta)) by the Illinois method on the dense output; s is the
+    plane function n.(y - x0) when ``on_plane``, else the region function g(y, p). The bracket
+    s(0) = fa, s(1) = fb has a sign change; returns its right end (an exact plane root at once)."""
+    a, b = 0.0, 1.0
     side = 0
     for _ in range(200):
         if b - a <= tol_theta:
@@ -309,36 +310,9 @@ def _locate_plane(rc, h, normal, point, s0, s1, tol_theta, y):
         if not (c > a and c < b):
             c = 0.5 * (a + b)
         dense_eval(rc, c, y)
-        fc = _plane_value(normal, point, y)
-        if fc == 0.0:
+        fc = _plane_value(normal, point, y) if on_plane else region(y, p)
+        if on_plane and fc == 0.0:
             return c
-        if (fc < 0.0) == (fa < 0.0):
-            a, fa = c, fc
-            if side == -1:
-                fb *= 0.5
-            side = -1
-        else:
-            b, fb = c, fc
-            if side == 1:
-                fa *= 0.5
-            side = 1
-    return b
-
-
-@njit(cache=True)
-def _locate_region(region, p, rc, g0, g1, tol_theta, y):
-    """First theta where g(y(theta), p) < 0 (Illinois on the dense output); returns b side."""
-    a, fa = 0.0, g0
-    b, fb = 1.0, g1
-    side = 0
-    for _ in range(200):
-        if b - a <= tol_theta:
-            break
-        c = (a * fb - b * fa) / (fb - fa)
-        if not (c > a and c < b):
-            c = 0.5 * (a + b)
-        dense_eval(rc, c, y)
-        fc = region(y, p)
         if (fc < 0.0) == (fa < 0.0):
             a, fa = c, fc
             if side == -1:
@@ -618,7 +592,7 @@ def solve_core(
         for k in range(n_pl):
             s1 = _plane_value(pl_normal[k], pl_point[k], x1)
             if _crossed(pl_s0[k], s1, pl_dir[k]):
-                th = _locate_plane(rc, h, pl_normal[k], pl_point[k], pl_s0[k], s1, tol_theta, y)
+                th = _locate_on_dense(rc, pl_s0[k], s1, tol_theta, y, True, pl_normal[k], pl_point[k], region, p)
                 cand_th[n_cand] = th
                 cand_kind[n_cand] = 0
                 cand_idx[n_cand] = k
@@ -627,7 +601,7 @@ def solve_core(
         for k in range(n_sec):
             s1 = _plane_value(sec_normal[k], sec_point[k], x1)
             if _crossed(sec_s0[k], s1, sec_dir[k]):
-                th = _locate_plane(rc, h, sec_normal[k], sec_point[k], sec_s0[k], s1, tol_theta, y)
+                th = _locate_on_dense(rc, sec_s0[k], s1, tol_theta, y, True, sec_normal[k], sec_point[k], region, p)
                 cand_th[n_cand] = th
                 cand_kind[n_cand] = 1
                 cand_idx[n_cand] = k
@@ -636,7 +610,7 @@ def solve_core(
         if use_region:
             g1 = region(x1, p)
             if g_old >= 0.0 and g1 < 0.0:
-                th = _locate_region(region, p, rc, g_old, g1, tol_theta, y)
+                th = _locate_on_dense(rc, g_old, g1, tol_theta, y, False, y, y, region, p)  # no plane: y, y unused
                 cand_th[n_cand] = th
                 cand_kind[n_cand] = 2
                 cand_idx[n_cand] = 0
