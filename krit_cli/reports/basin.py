@@ -6,7 +6,6 @@ Coordinates in interface units (deg, deg/s for angles); times in s."""
 
 from __future__ import annotations
 
-import io
 
 import numpy as np
 
@@ -14,6 +13,7 @@ from ..models.base import to_interface
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
+from .plotting import new_figure, render
 
 SPECIAL_STYLE = {  # label: (colour, marker, legend text)
     -1: ("black", "X", "unresolved (t_max reached)"),
@@ -99,15 +99,6 @@ def attractor_rows(result):
     return header, rows
 
 
-def _new_figure(width, height, dpi):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height), dpi=dpi)
-    FigureCanvasAgg(fig)
-    return fig
-
-
 def basin_figure(result) -> dict[str, bytes]:
     """The map: colours (image) or markers per attractor; special labels always in the legend."""
     from matplotlib.colors import ListedColormap
@@ -120,7 +111,7 @@ def basin_figure(result) -> dict[str, bytes]:
     ux = to_interface(bm.u, qx.unit)
     vy = to_interface(bm.v, qy.unit)
     K = len(result.attractors)
-    fig = _new_figure(10.0, 6.2, study.output.dpi)
+    fig = new_figure(10.0, 6.2, study.output.dpi)
     ax = fig.add_axes([0.08, 0.1, 0.5, 0.8])
     counts = bm.counts()
     n = bm.n_nodes
@@ -202,12 +193,7 @@ def basin_figure(result) -> dict[str, bytes]:
         import textwrap
 
         fig.text(0.6, 0.1, "\n".join(textwrap.wrap(txt, 60)), fontsize=7, va="bottom")
-    out = {}
-    for fmt in study.output.formats:
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=study.output.dpi)
-        out[fmt] = buf.getvalue()
-    return out
+    return render(fig, study.output.formats, study.output.dpi)
 
 
 def manifest(result, meta: dict, files: list[str]) -> dict:

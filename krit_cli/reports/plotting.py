@@ -25,6 +25,26 @@ STYLE_LABELS = {
     Stability.OSCILLATORY: "unstable (oscillatory)",
     Stability.MIXED: "unstable (mixed)",
 }
+def new_figure(width: float, height: float, dpi: int):
+    """A matplotlib Figure [inches] on an Agg canvas (object API: no pyplot, no GUI backend)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def render(fig, formats, dpi: int) -> dict[str, bytes]:
+    """The figure encoded in each of ``formats`` (png, pdf, svg): format -> bytes."""
+    out = {}
+    for fmt in formats:
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=dpi)
+        out[fmt] = buf.getvalue()
+    return out
+
+
 MARKERS = {SpecialKind.LP: ("s", "LP", "fold (LP)"), SpecialKind.BP: ("^", "BP", "branch point (BP)"),
            SpecialKind.HB: ("o", "H", "Hopf (H)"), SpecialKind.LIM: ("D", "LIM", "surface at a limit (LIM)")}
 
@@ -112,13 +132,10 @@ def draw_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, forma
     ``orbits``: periodic-orbit families, dicts with name, param (m,), max / min (per panel, (m,)),
     stable (m,) int (1 stable, 0 unstable, 2 unreliable), specials [(label, kind, x, [ymax per panel], [ymin per panel])].
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
     n = max(1, len(panels))
-    fig = Figure(figsize=(7.0, 2.6 * n + 0.9), dpi=dpi)
-    FigureCanvasAgg(fig)
+    fig = new_figure(7.0, 2.6 * n + 0.9, dpi)
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
     used_styles = set()
     used_kinds = set()
@@ -181,12 +198,7 @@ def draw_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, forma
     height = fig.get_figheight()
     bottom_in = 0.55 + (0.13 * min(len(notes), 7) + 0.1 if notes else 0.0)
     fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - 0.5 / height, bottom=bottom_in / height, hspace=0.12)
-    out = {}
-    for fmt in formats:
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=dpi)
-        out[fmt] = buf.getvalue()
-    return out
+    return render(fig, formats, dpi)
 
 
 def draw_orbit_projections(orbits, pairs, *, title, cbar_label, dpi, formats) -> dict[str, bytes]:
@@ -197,16 +209,13 @@ def draw_orbit_projections(orbits, pairs, *, title, cbar_label, dpi, formats) ->
     2 stability unreliable (dotted); ``pairs``: [(xlabel, ylabel,
     xkey, ykey)]."""
     from matplotlib import colormaps
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
-    from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
     n = max(1, len(pairs))
     width = 4.4 * n + 1.4
-    fig = Figure(figsize=(width, 4.0), dpi=dpi)
-    FigureCanvasAgg(fig)
+    fig = new_figure(width, 4.0, dpi)
     axes = fig.subplots(1, n, squeeze=False)[0]
     params = np.array([o[0] for o in orbits]) if orbits else np.zeros(1)
     lo, hi = float(params.min()), float(params.max())
@@ -232,9 +241,4 @@ def draw_orbit_projections(orbits, pairs, *, title, cbar_label, dpi, formats) ->
     cax = fig.add_axes([1.0 - 1.05 / width, 0.14, 0.18 / width, 0.74])
     fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax, label=cbar_label)
     fig.suptitle(title, fontsize=10)
-    out = {}
-    for fmt in formats:
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=dpi)
-        out[fmt] = buf.getvalue()
-    return out
+    return render(fig, formats, dpi)

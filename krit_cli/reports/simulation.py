@@ -5,7 +5,6 @@ interface units (deg, deg/s for angles); time in s."""
 
 from __future__ import annotations
 
-import io
 
 import numpy as np
 
@@ -13,6 +12,7 @@ from ..models.base import to_interface
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
+from .plotting import new_figure, render
 
 
 def _num(v) -> str:
@@ -64,24 +64,6 @@ def _case_label(c) -> str:
     return f"{c.label} (FAILED: {c.status} at t = {c.t_final:.6g} s)"
 
 
-def _render(fig, formats, dpi) -> dict[str, bytes]:
-    out = {}
-    for fmt in formats:
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=dpi)
-        out[fmt] = buf.getvalue()
-    return out
-
-
-def _new_figure(width, height, dpi):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height), dpi=dpi)
-    FigureCanvasAgg(fig)
-    return fig
-
-
 def _title_and_notes(fig, result, title, bottom_base):
     notes = list(result.failures)
     fig.suptitle(title + ("  [FAILED: see summary.csv]" if notes else ""), fontsize=10,
@@ -105,7 +87,7 @@ def time_histories_figure(result) -> dict[str, bytes]:
     names = study.plot.states or model.state_names
     idx = [model.state_index(s) for s in names]
     n = max(1, len(idx))
-    fig = _new_figure(7.0, 2.0 * n + 1.0, study.output.dpi)
+    fig = new_figure(7.0, 2.0 * n + 1.0, study.output.dpi)
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
     colors = _colors(len(result.cases))
     for a, i in enumerate(idx):
@@ -127,7 +109,7 @@ def time_histories_figure(result) -> dict[str, bytes]:
     bottom_in = _title_and_notes(fig, result, study.plot.title or study.name, 0.55)
     h = fig.get_figheight()
     fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - 0.5 / h, bottom=bottom_in / h, hspace=0.12)
-    return _render(fig, study.output.formats, study.output.dpi)
+    return render(fig, study.output.formats, study.output.dpi)
 
 
 def phase_figure(result) -> dict[str, bytes]:
@@ -138,7 +120,7 @@ def phase_figure(result) -> dict[str, bytes]:
     cols = min(k, 2)
     rows = (k + cols - 1) // cols
     width = max(6.0, 4.5 * cols)
-    fig = _new_figure(width, 4.0 * rows + 0.8, study.output.dpi)
+    fig = new_figure(width, 4.0 * rows + 0.8, study.output.dpi)
     axes = fig.subplots(rows, cols, squeeze=False).ravel()
     colors = _colors(len(result.cases))
     for a, (xn, yn) in enumerate(pairs):
@@ -166,7 +148,7 @@ def phase_figure(result) -> dict[str, bytes]:
     h = fig.get_figheight()
     fig.subplots_adjust(left=0.75 / width, right=0.97, top=1.0 - 0.5 / h, bottom=bottom_in / h, hspace=0.3,
                         wspace=0.3)
-    return _render(fig, study.output.formats, study.output.dpi)
+    return render(fig, study.output.formats, study.output.dpi)
 
 
 def manifest(result, meta: dict, files: list[str]) -> dict:

@@ -5,7 +5,6 @@ style of figure 1 of Goman & Khramtsovsky 1998) and manifest.json."""
 
 from __future__ import annotations
 
-import io
 
 import numpy as np
 
@@ -13,6 +12,7 @@ from ..models.base import to_interface
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
+from .plotting import new_figure, render
 
 
 def _num(v) -> str:
@@ -46,14 +46,11 @@ def panel_groups(result) -> list[list[str]]:
 
 
 def sweep_figure(result) -> dict[str, bytes]:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
 
     study = result.study
     groups = panel_groups(result)
     n = max(1, len(groups))
-    fig = Figure(figsize=(7.0, 2.2 * n + 0.9), dpi=study.output.dpi)
-    FigureCanvasAgg(fig)
+    fig = new_figure(7.0, 2.2 * n + 0.9, study.output.dpi)
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
     x = result.grid_interface
     sh = study.plot.shade
@@ -82,12 +79,7 @@ def sweep_figure(result) -> dict[str, bytes]:
     h = fig.get_figheight()
     bottom_in = 0.55 + (0.13 * min(len(notes), 7) + 0.1 if notes else 0.0)
     fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - 0.75 / h, bottom=bottom_in / h, hspace=0.12)
-    out = {}
-    for fmt in study.output.formats:
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=study.output.dpi)
-        out[fmt] = buf.getvalue()
-    return out
+    return render(fig, study.output.formats, study.output.dpi)
 
 
 def manifest(result, meta: dict, files: list[str]) -> dict:

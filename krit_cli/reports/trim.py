@@ -5,7 +5,6 @@ the demand has two rows or more, and manifest.json. Interface units (deg, deg/s)
 
 from __future__ import annotations
 
-import io
 
 import numpy as np
 
@@ -14,6 +13,7 @@ from ..numerics.results import Stability
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
+from .plotting import new_figure, render
 
 DEMAND_UNITS = {"alpha": "deg", "gamma": "deg", "turn_rate": "deg/s"}
 
@@ -82,17 +82,13 @@ def trims_table(result):
 
 def trims_figure(result) -> dict[str, bytes]:
     """One panel per plotted quantity against the first varying demand."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     study, model = result.study, result.model
     varying = study.demand.varying()
     xkey = varying[0]
     names = study.plot.quantities or result.unknowns
     x = np.array([pt.demand[xkey] for pt in result.points], dtype=float)
-    fig, axes = plt.subplots(len(names), 1, figsize=(6.5, 1.9 * len(names) + 1.2), sharex=True, squeeze=False)
+    fig = new_figure(6.5, 1.9 * len(names) + 1.2, study.output.dpi)
+    axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names):
         y = np.array([interface_value(model, name, pt) for pt in result.points])
         ok = np.array([pt.ok for pt in result.points])
@@ -114,13 +110,7 @@ def trims_figure(result) -> dict[str, bytes]:
         title += f"  [{n_bad} demand(s) without trim]"
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    out = {}
-    for fmt in study.output.formats:
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=study.output.dpi)
-        out[fmt] = buf.getvalue()
-    plt.close(fig)
-    return out
+    return render(fig, study.output.formats, study.output.dpi)
 
 
 def manifest(result, meta: dict, files: list[str]) -> dict:
