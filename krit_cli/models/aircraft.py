@@ -31,7 +31,6 @@ from __future__ import annotations
 import math
 from importlib import resources
 
-import numpy as np
 import yaml
 from numba import njit, types
 

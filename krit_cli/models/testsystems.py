@@ -44,7 +44,7 @@ def _chain13(x, p, out):
 
 @njit(JAC_SIG, cache=True)
 def _chain13_jac(x, p, J):
-    mu, tau, g, kappa, d0, a = p[0], p[1], p[2], p[3], p[4], p[5]
+    tau, g, kappa, d0, a = p[1], p[2], p[3], p[4], p[5]
     u = x[0]
     J[:, :] = 0.0
     J[0, 0] = (3.0 - 3.0 * u * u) / tau

@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit, types
 
 from .derivatives import FD_STEP, directional_step, jacobian
-from .linalg import lu_factor, lu_solve
+from .linalg import inf_norm, lu_factor, lu_solve
 from .signatures import C128_1D, F64_1D, JAC_TYPE, RHS_TYPE
 
 _EPS = np.finfo(np.float64).eps
@@ -72,16 +72,6 @@ def hopf_test(ev):
         return 0.0, kappa
     sign = 1.0 if unit.real >= 0.0 else -1.0
     return sign * gmin, kappa
-
-
-@njit(cache=True)
-def _inf_norm(v):
-    m = 0.0
-    for i in range(v.shape[0]):
-        a = abs(v[i])
-        if not (a <= m):
-            m = a
-    return m
 
 
 @njit(cache=True)
@@ -185,7 +175,7 @@ def extended_newton(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, tol, max_iter):
     res = np.inf
     for it in range(1, max_iter + 1):
         extended_residual(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, G)
-        res = _inf_norm(G)
+        res = inf_norm(G)
         if not np.isfinite(res):
             return False, res, it
         for j in range(m):
@@ -204,13 +194,13 @@ def extended_newton(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, tol, max_iter):
         for j in range(m):
             z[j] += dz[j]
             zw[j] = z[j]
-        step = _inf_norm(dz)
+        step = inf_norm(dz)
         if not np.isfinite(step):
             return False, res, it
-        if step <= tol * max(1.0, _inf_norm(z)):
+        if step <= tol * max(1.0, inf_norm(z)):
             if small:
                 extended_residual(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, G)
-                return True, _inf_norm(G), it
+                return True, inf_norm(G), it
             small = True  # one more step: the error after it is far below tol
     return False, res, max_iter
 

@@ -53,7 +53,7 @@ from numba import njit, types
 
 from .bifurcation import bilinear, lyapunov_coefficient
 from .derivatives import FD_STEP, jacobian, param_derivative
-from .linalg import lu_factor, lu_solve
+from .linalg import inf_norm, lu_factor, lu_solve
 from .signatures import C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
 
 I64_2D = types.int64[:, ::1]
@@ -135,16 +135,6 @@ def _norm(v):
     for i in range(v.shape[0]):
         s += v[i] * v[i]
     return np.sqrt(s)
-
-
-@njit(cache=True)
-def _inf(v):
-    s = 0.0
-    for i in range(v.shape[0]):
-        a = abs(v[i])
-        if not (a <= s):  # also catches NaN
-            s = a
-    return s
 
 
 @njit(cache=True)
@@ -572,14 +562,14 @@ def _correct(kind, rhs, jac, has_jac, z, t, p, ia, ib, Bb, Cb, sel, tol, max_it,
                 nt = _norm(tn)
                 for j in range(N):
                     t[j] = tn[j] / nt
-        if _inf(dz) <= tol * (1.0 + _inf(z)):
+        if inf_norm(dz) <= tol * (1.0 + inf_norm(z)):
             # residual at the updated point
             if not _system(kind, rhs, jac, has_jac, z, p, ia, ib, Bb, Cb, False, Gf, DGf, A, V, W, Gm):
                 return False, it + 1
             _reduce(kind, n, Gf, DGf, sel, G, DG)
-            if _inf(G) <= tol * _res_scale(kind, A):
+            if inf_norm(G) <= tol * _res_scale(kind, A):
                 return True, it + 1
-        if not np.isfinite(_inf(z)):
+        if not np.isfinite(inf_norm(z)):
             return False, it + 1
     return False, max_it
 
@@ -833,7 +823,7 @@ def _locate(kind, rhs, jac, has_jac, z0, t0, s_hi, f_lo, f_hi, k, p, ia, ib, Bb,
             fa *= 0.5
         b = s
         fb = fs
-        if abs(b - a) <= loc_tol * (1.0 + _inf(zz)):
+        if abs(b - a) <= loc_tol * (1.0 + inf_norm(zz)):
             located = True
             break
     return located, fval, auxv
@@ -1007,7 +997,7 @@ def curve_core(kind, rhs, jac, has_jac, z0, p, ia, ib, st, direction, pts, eig, 
                 reason = R_SMALL
                 break
             continue
-        if not np.isfinite(_inf(zn)):
+        if not np.isfinite(inf_norm(zn)):
             status = ST_NONFINITE
             reason = R_NONFINITE
             break

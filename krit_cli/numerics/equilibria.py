@@ -33,14 +33,13 @@ import numpy as np
 from numba import njit, types
 
 from .bifurcation import (
-    _inf_norm,
     extended_newton,
     first_lyapunov,
     hopf_test,
     param_column,
 )
 from .derivatives import jacobian
-from .linalg import eigvals_real, lu_det, lu_factor, lu_solve
+from .linalg import eigvals_real, inf_norm, lu_det, lu_factor, lu_solve
 from .newton import newton_core
 from .results import Branch, BranchStatus, ContinuationSettings, SpecialKind, SpecialPoint
 from .signatures import C128_1D, C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
@@ -156,10 +155,10 @@ def _corrector(rhs, jac, has_jac, u, v, n, k, x, p, w2, tol, max_it, A, fp, fm, 
     dnorm = np.inf
     for it in range(max_it + 1):
         _H(rhs, u, n, k, x, p, h)
-        res = _inf_norm(h)
+        res = inf_norm(h)
         if not np.isfinite(res):
             return 2, it
-        if res <= tol and (dnorm <= np.sqrt(tol) * (1.0 + _inf_norm(u)) or res <= 1e-3 * tol):
+        if res <= tol and (dnorm <= np.sqrt(tol) * (1.0 + inf_norm(u)) or res <= 1e-3 * tol):
             return 0, it
         if it == max_it:
             break
@@ -190,7 +189,7 @@ def _corrector(rhs, jac, has_jac, u, v, n, k, x, p, w2, tol, max_it, A, fp, fm, 
             return 2, it
         for j in range(N):
             v[j] /= nv
-        dnorm = _inf_norm(b1)
+        dnorm = inf_norm(b1)
         if not np.isfinite(dnorm):
             return 2, it
     return 1, max_it
@@ -386,7 +385,7 @@ def continue_core(rhs, jac, has_jac, x0, p0, k, tangent0, st, pts, tans, eig, st
                 break
             continue
         # state bound
-        if _inf_norm(un[:n]) > bound:
+        if inf_norm(un[:n]) > bound:
             status = 0
             note = NOTE_STATE_BOUND
             break
@@ -699,7 +698,7 @@ def locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q,
     p[k] = out_u[n]
     f = np.empty(n)
     rhs(x, p, f)
-    info[2] = _inf_norm(f)
+    info[2] = inf_norm(f)
     D = np.empty((n, N))
     fp = np.empty(n)
     fm = np.empty(n)

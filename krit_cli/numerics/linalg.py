@@ -13,6 +13,17 @@ from numba.np.linalg import _LAPACK, ensure_lapack
 
 
 @njit(cache=True)
+def inf_norm(v):
+    """max_i |v_i|, NaN if any entry is NaN."""
+    m = 0.0
+    for i in range(v.shape[0]):
+        a = abs(v[i])
+        if not (a <= m):  # also propagates NaN
+            m = a
+    return m
+
+
+@njit(cache=True)
 def lu_factor(A, piv):
     """In-place LU of the square ``A`` (PA = LU, unit lower L) with row pivots in ``piv``.
 

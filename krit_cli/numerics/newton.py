@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit, types
 
 from .derivatives import jacobian
-from .linalg import lu_factor, lu_solve
+from .linalg import inf_norm, lu_factor, lu_solve
 from .signatures import F64_1D, JAC_TYPE, RHS_TYPE
 
 
@@ -22,16 +22,6 @@ class NewtonResult(NamedTuple):
     converged: bool
     residual: float
     iterations: int
-
-
-@njit(cache=True)
-def _inf_norm(v):
-    m = 0.0
-    for i in range(v.shape[0]):
-        a = abs(v[i])
-        if not (a <= m):  # also propagates NaN
-            m = a
-    return m
 
 
 @njit(cache=True)
@@ -45,7 +35,7 @@ def newton_core(rhs, jac, has_jac, x, p, tol, max_iter):
     piv = np.empty(n, dtype=np.int64)
     dx = np.empty(n)
     rhs(x, p, f)
-    res = _inf_norm(f)
+    res = inf_norm(f)
     if not np.isfinite(res):
         return False, res, 0
     for it in range(1, max_iter + 1):
@@ -55,7 +45,7 @@ def newton_core(rhs, jac, has_jac, x, p, tol, max_iter):
         for i in range(n):
             dx[i] = -f[i]
         lu_solve(J, piv, dx)
-        step_norm = _inf_norm(dx)
+        step_norm = inf_norm(dx)
         if not np.isfinite(step_norm):
             return False, res, it
         lam = 1.0
@@ -64,7 +54,7 @@ def newton_core(rhs, jac, has_jac, x, p, tol, max_iter):
             for i in range(n):
                 xtrial[i] = x[i] + lam * dx[i]
             rhs(xtrial, p, ftrial)
-            rt = _inf_norm(ftrial)
+            rt = inf_norm(ftrial)
             if np.isfinite(rt) and (rt < res or rt <= tol):
                 accepted = True
                 break
@@ -74,14 +64,14 @@ def newton_core(rhs, jac, has_jac, x, p, tol, max_iter):
             for i in range(n):
                 xtrial[i] = x[i] + dx[i]
             rhs(xtrial, p, ftrial)
-            rt = _inf_norm(ftrial)
+            rt = inf_norm(ftrial)
             if not np.isfinite(rt):
                 return False, res, it
         for i in range(n):
             x[i] = xtrial[i]
             f[i] = ftrial[i]
         res = rt
-        if res <= tol and (lam * step_norm <= tol * max(1.0, _inf_norm(x)) or res <= 1e-2 * tol):
+        if res <= tol and (lam * step_norm <= tol * max(1.0, inf_norm(x)) or res <= 1e-2 * tol):
             return True, res, it
     return res <= tol, res, max_iter
 

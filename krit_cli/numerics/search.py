@@ -43,7 +43,7 @@ import numpy as np
 from numba import njit, types
 
 from .derivatives import jacobian
-from .linalg import lu_factor, lu_solve
+from .linalg import inf_norm, lu_factor, lu_solve
 from .signatures import C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
 from .stability import default_stability_tol, stability_class
 
@@ -188,16 +188,6 @@ def _cell_centre(c, lower, upper, counts, x):
 
 
 @njit(cache=True)
-def _inf_norm(v):
-    m = 0.0
-    for i in range(v.shape[0]):
-        a = abs(v[i])
-        if not a <= m:  # also catches NaN
-            m = a
-    return m
-
-
-@njit(cache=True)
 def _log_deflation(x, roots, n_roots, shift, width, grad):
     """log M(x) for M = prod_r (1/||x-r||^2 + shift), ||.|| the 2-norm of the box-scaled
     difference (x_i - r_i) / width_i; grad <- grad(log M) with respect to x."""
@@ -274,14 +264,14 @@ def _newton(rhs, jac, has_jac, x, p, lo_b, hi_b, tol, max_iter, roots, n_roots, 
     if np.isnan(lphi):
         return NEWTON_NONFINITE, np.inf, 0
     for it in range(max_iter + 1):
-        res = _inf_norm(f)
+        res = inf_norm(f)
         if res <= tol:
             # polishing step (plain Newton)
             if res > 0.0 and _newton_step(rhs, jac, has_jac, x, p, f, J, piv, dx):
                 for i in range(n):
                     xt[i] = x[i] + dx[i]
                 rhs(xt, p, ft)
-                rt = _inf_norm(ft)
+                rt = inf_norm(ft)
                 if rt < res:
                     x[:] = xt
                     res = rt
@@ -321,8 +311,8 @@ def _newton(rhs, jac, has_jac, x, p, lo_b, hi_b, tol, max_iter, roots, n_roots, 
         lphi = lt
         for i in range(n):
             if x[i] < lo_b[i] or x[i] > hi_b[i]:
-                return NEWTON_LEFT_BOX, _inf_norm(f), it + 1
-    return NEWTON_MAX_ITER, _inf_norm(f), max_iter
+                return NEWTON_LEFT_BOX, inf_norm(f), it + 1
+    return NEWTON_MAX_ITER, inf_norm(f), max_iter
 
 
 # ----------------------------------------------------------------------------------------
@@ -356,7 +346,7 @@ def _find_duplicate(rhs, p, x, roots, n_roots, width, merge_tol, tol):
                 for i in range(n):
                     xt[i] = x[i] + s * (roots[r, i] - x[i])
                 rhs(xt, p, ft)
-                if not _inf_norm(ft) <= tol:
+                if not inf_norm(ft) <= tol:
                     same = False
                     break
             if same:

@@ -239,7 +239,6 @@ def _linear_core(fdata, idata, hdr, x0, x1, x2):
     """Multilinear value and gradient (fast path of :func:`_table_core`)."""
     nd = idata[hdr]
     n1 = idata[hdr + 3]
-    n2 = idata[hdr + 4]
     voff = idata[hdr + 8]
     k0, t0, ih0 = _linear_weight(fdata, idata[hdr + 5], idata[hdr + 2], x0)
     if nd == 1:
