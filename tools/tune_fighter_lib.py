@@ -9,11 +9,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from scipy.optimize import fsolve
 
 from krit_cli.models import get_model
 from krit_cli.models.aircraft import fighter_open_rhs, fighter_rhs
+from krit_cli.numerics.shooting import flow_samples
 
 DEG = math.pi / 180.0
 
@@ -89,74 +89,14 @@ def crossings(rows):
     return hopf, real
 
 
-@njit(cache=True)
 def rk4_open(x0, p, dt, nsteps, nsave):
-    """Fixed-step RK4 of fighter_open; returns every nsave-th state."""
-    n = x0.shape[0]
-    x = x0.copy()
-    out = np.empty((nsteps // nsave + 1, n))
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    xt = np.empty(n)
-    out[0] = x
-    j = 1
-    for i in range(1, nsteps + 1):
-        fighter_open_rhs(x, p, k1)
-        for m in range(n):
-            xt[m] = x[m] + 0.5 * dt * k1[m]
-        fighter_open_rhs(xt, p, k2)
-        for m in range(n):
-            xt[m] = x[m] + 0.5 * dt * k2[m]
-        fighter_open_rhs(xt, p, k3)
-        for m in range(n):
-            xt[m] = x[m] + dt * k3[m]
-        fighter_open_rhs(xt, p, k4)
-        for m in range(n):
-            x[m] += dt * (k1[m] + 2 * k2[m] + 2 * k3[m] + k4[m]) / 6.0
-        if i % nsave == 0:
-            out[j] = x
-            j += 1
-        if not np.isfinite(x[0]):
-            out[j:] = np.nan
-            break
-    return out
+    """Fixed-step RK4 of fighter_open (krit_cli.numerics.shooting.flow_samples); every nsave-th state."""
+    return flow_samples(fighter_open_rhs, np.ascontiguousarray(x0, dtype=float), p, dt * nsteps, nsteps, nsave)
 
 
-@njit(cache=True)
 def rk4_closed(x0, p, dt, nsteps, nsave):
-    """Fixed-step RK4 of fighter (13 states); returns every nsave-th state."""
-    n = x0.shape[0]
-    x = x0.copy()
-    out = np.empty((nsteps // nsave + 1, n))
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    xt = np.empty(n)
-    out[0] = x
-    j = 1
-    for i in range(1, nsteps + 1):
-        fighter_rhs(x, p, k1)
-        for m in range(n):
-            xt[m] = x[m] + 0.5 * dt * k1[m]
-        fighter_rhs(xt, p, k2)
-        for m in range(n):
-            xt[m] = x[m] + 0.5 * dt * k2[m]
-        fighter_rhs(xt, p, k3)
-        for m in range(n):
-            xt[m] = x[m] + dt * k3[m]
-        fighter_rhs(xt, p, k4)
-        for m in range(n):
-            x[m] += dt * (k1[m] + 2 * k2[m] + 2 * k3[m] + k4[m]) / 6.0
-        if i % nsave == 0:
-            out[j] = x
-            j += 1
-        if not np.isfinite(x[0]):
-            out[j:] = np.nan
-            break
-    return out
+    """Fixed-step RK4 of fighter (13 states), as :func:`rk4_open`."""
+    return flow_samples(fighter_rhs, np.ascontiguousarray(x0, dtype=float), p, dt * nsteps, nsteps, nsave)
 
 
 def write_yaml(values_interface: dict, path=None):
