@@ -37,6 +37,7 @@ from numba import njit, types
 from ..numerics.signatures import F64_1D, RHS_SIG
 from . import register_model
 from .base import Model, Quantity, to_internal
+from .rigid_body import body_rate_derivatives
 
 _DEG = math.pi / 180.0
 
@@ -355,19 +356,7 @@ def rigid_body(alpha, beta, P, Q, R, V, theta, phi, phs, eta, da, dr, thrust, p,
     L = qs * b * (c[3] + unsteady_roll(alpha, dbeta * b * inv2v, p, ao))
     M = qs * cbar * c[4]
     N = qs * b * c[5]
-    gam = ixx * izz - ixz * ixz
-    c1 = ((iyy - izz) * izz - ixz * ixz) / gam
-    c2 = (ixx - iyy + izz) * ixz / gam
-    c3 = izz / gam
-    c4 = ixz / gam
-    c5 = (izz - ixx) / iyy
-    c6 = ixz / iyy
-    c7 = 1.0 / iyy
-    c8 = (ixx * (ixx - iyy) + ixz * ixz) / gam
-    c9 = ixx / gam
-    dp = (c1 * R + c2 * P) * Q + c3 * L + c4 * N
-    dq = c5 * P * R - c6 * (P * P - R * R) + c7 * M
-    dr_ = (c8 * P - c2 * R) * Q + c4 * L + c9 * N
+    dp, dq, dr_ = body_rate_derivatives(P, Q, R, L, M, N, ixx, iyy, izz, ixz, 0.0)
     # Euler-angle kinematics
     dtheta = Q * cp - R * sp
     dphi = P + (st / ct) * (Q * sp + R * cp)

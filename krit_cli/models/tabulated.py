@@ -39,6 +39,7 @@ from pydantic import ValidationError
 from ..numerics.signatures import F64_1D, RHS_SIG
 from ..numerics.tables import HEADER, METHODS, F64_1D_RO, I64_1D_RO, TablePack, table_eval
 from .base import Model, Quantity
+from .rigid_body import body_rate_derivatives
 from .tabulated_schema import (
     STATE_VARIABLES,
     AircraftDescription,
@@ -258,22 +259,10 @@ def rigid_body(x, out, S, bspan, cbar, m, g, ixx, iyy, izz, ixz, hx, cx, cy, cz,
     out[IPH] = pr + (sth / cth) * (qr * sph + rr * cph)
     out[ITH] = qr * cph - rr * sph
     # moments (Table 2.4-1 coefficients, engine momentum hx along body x)
-    gam = ixx * izz - ixz * ixz
     roll = qs * bspan * cl
     pitch = qs * cbar * cm
     yaw = qs * bspan * cn
-    c1 = ((iyy - izz) * izz - ixz * ixz) / gam
-    c2c = (ixx - iyy + izz) * ixz / gam
-    c3 = izz / gam
-    c4 = ixz / gam
-    c5 = (izz - ixx) / iyy
-    c6 = ixz / iyy
-    c7 = 1.0 / iyy
-    c8 = (ixx * (ixx - iyy) + ixz * ixz) / gam
-    c9 = ixx / gam
-    out[IP] = (c1 * rr + c2c * pr) * qr + c3 * roll + c4 * (yaw + qr * hx)
-    out[IQ] = c5 * pr * rr - c6 * (pr * pr - rr * rr) + c7 * (pitch - rr * hx)
-    out[IR] = (c8 * pr - c2c * rr) * qr + c4 * roll + c9 * (yaw + qr * hx)
+    out[IP], out[IQ], out[IR] = body_rate_derivatives(pr, qr, rr, roll, pitch, yaw, ixx, iyy, izz, ixz, hx)
 
 
 _KERNEL_SIG = types.void(F64_1D, F64_1D, F64_1D, F64_1D_RO, I64_1D_RO)
