@@ -2,7 +2,7 @@
 
     python benchmarks/bench_ensemble.py [--n 1000] [--scipy 4]
 
-* trajectories/second of :func:`krit_cli.numerics.integrate.integrate_ensemble` for a
+* trajectories/second of :func:`krit_cli.numerics.trajectories.integrate.integrate_ensemble` for a
   13-state system, t = 0..100, rtol = 1e-6 (atol 1e-8), on 1 and 2 threads;
 * versus scipy ``solve_ivp`` (RK45, the same Dormand-Prince pair) with a Python rhs of the
   same equations, in the same run;
@@ -34,9 +34,9 @@ import numpy as np
 from numba import njit, types
 from scipy.integrate import solve_ivp
 
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.integrate import ENTERED, T_END, integrate_ensemble
-from krit_cli.numerics.signatures import F64_1D, JAC_SIG, RHS_SIG, RHS_TYPE, ModelFunctions
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.trajectories.integrate import ENTERED, T_END, integrate_ensemble
+from krit_cli.numerics.core.signatures import F64_1D, JAC_SIG, RHS_SIG, RHS_TYPE, ModelFunctions
 
 N_PEND = 6
 DAMP = 0.1
@@ -139,8 +139,8 @@ def _fighter_system(rng, n_traj):
     K_omega = 9 (figure 11: equilibrium, medium and large wing-rock orbits), starts spread in
     (p, beta) around the equilibrium. Its Python rhs for solve_ivp calls the compiled rhs
     (``Model.evaluate``), a faster baseline than a numpy transcription would be."""
-    from krit_cli.models.aircraft import fighter
-    from krit_cli.numerics.newton import newton_equilibrium
+    from krit_cli.models.aircraft.fighter import fighter
+    from krit_cli.numerics.core.newton import newton_equilibrium
 
     m = fighter()
     p = m.param_vector({"phi_s_cmd": -24.0, "K_beta": 1.0, "K_omega": 9.0})
@@ -152,7 +152,7 @@ def _fighter_system(rng, n_traj):
     X0[:, 1] += np.radians(rng.uniform(-10.0, 10.0, n_traj))  # beta
     X0[:, 2] += np.radians(rng.uniform(-40.0, 40.0, n_traj))  # p
     py = lambda t, x, pp: m.evaluate(x, pp)  # noqa: E731
-    name = "fighter (krit_cli.models.aircraft, closed loop, 13 states), phi_s_cmd = -24 deg, K_beta = 1, K_omega = 9"
+    name = "fighter (krit_cli.models.aircraft.fighter, closed loop, 13 states), phi_s_cmd = -24 deg, K_beta = 1, K_omega = 9"
     return m.funcs, py, p, p_stiff, X0, m.funcs, name
 
 

@@ -27,13 +27,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from krit_cli.models import get_model  # noqa: E402
-from krit_cli.numerics.equilibria import (  # noqa: E402
+from krit_cli.numerics.equilibria.continuation import (  # noqa: E402
     continue_entry,
     continue_equilibrium,
     settings_vector,
 )
-from krit_cli.numerics.newton import newton_equilibrium  # noqa: E402
-from krit_cli.numerics.results import ContinuationSettings  # noqa: E402
+from krit_cli.numerics.core.newton import newton_equilibrium  # noqa: E402
+from krit_cli.numerics.core.results import ContinuationSettings  # noqa: E402
 
 FD = np.finfo(float).eps ** (1.0 / 3.0)
 
@@ -216,8 +216,8 @@ t0 = time.perf_counter()
 sys.path.insert(0, {root!r})
 import numpy as np
 from krit_cli.models.benchmarks import ab_reaction  # the factory: no discovery of other models
-from krit_cli.numerics.equilibria import continue_equilibrium, continue_entry, locate_entry
-from krit_cli.numerics.results import ContinuationSettings
+from krit_cli.numerics.equilibria.continuation import continue_equilibrium, continue_entry, locate_entry
+from krit_cli.numerics.core.results import ContinuationSettings
 t1 = time.perf_counter()
 m = ab_reaction()
 p = m.param_vector({{"p1": 0.0, "p2": 14.0, "p3": 2.0}})

@@ -23,8 +23,8 @@ import numpy as np
 from scipy.optimize import brentq, fsolve
 
 from krit_cli.models import get_model
-from krit_cli.numerics import collocation as col
-from krit_cli.numerics import orbits as O
+from krit_cli.numerics.orbits import collocation as col
+from krit_cli.numerics.orbits import families as O
 
 
 def _best(f, repeat=5):

@@ -1,4 +1,4 @@
-"""Tests of the built-in hypothetical fighter (krit_cli/models/aircraft.py).
+"""Tests of the built-in hypothetical fighter (krit_cli/models/aircraft/fighter.py).
 
 Identities the equations must satisfy, checked against independent formulations:
 energy balance, wind-body rate rotation, body-axis velocity derivatives, lateral mirror
@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from krit_cli.models import get_model
-from krit_cli.models import aircraft as ac
+from krit_cli.models.aircraft import fighter as ac
 
 DEG = math.pi / 180.0
 RNG = np.random.default_rng(1998)
@@ -398,7 +398,7 @@ def test_second_process_loads_the_compiled_rhs_from_cache():
     code = textwrap.dedent(
         """
         from krit_cli.models import get_model
-        from krit_cli.models import aircraft as ac
+        from krit_cli.models.aircraft import fighter as ac
         for n in ("fighter", "fighter_open", "fighter_rollcoupling"):
             m = get_model(n)
             m.evaluate(m.state_vector(), m.param_vector())

@@ -14,7 +14,7 @@ from numba import njit
 from scipy.optimize import brentq, fsolve
 
 from krit_cli.models import get_model
-from krit_cli.models.aircraft import fighter_open_rhs, fighter_rhs
+from krit_cli.models.aircraft.fighter import fighter_open_rhs, fighter_rhs
 
 DEG = math.pi / 180.0
 LAT = [1, 2, 4, 7]
@@ -391,8 +391,8 @@ def test_spin_enumeration_is_complete_along_the_roll_yaw_curves(spins25):
     """Second method: krit continuation in cm0 (which enters only the pitch balance) traces the
     roll/yaw-balance curves through the spins, folds included; every crossing of the nominal cm0
     with |p_w b/2V| > 0.005 and |beta| < 30 deg is one of the four spins."""
-    from krit_cli.numerics.equilibria import continue_equilibrium
-    from krit_cli.numerics.results import ContinuationSettings
+    from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+    from krit_cli.numerics.core.results import ContinuationSettings
 
     found, p = spins25
     m = get_model("fighter_open")
@@ -440,7 +440,7 @@ def test_stable_flat_spin_attracts_and_the_white_spin_repels(spins25):
 
 
 def _aero(p, ao, alpha, beta, pwb, phs, asym=0.0):
-    from krit_cli.models.aircraft import aero_coefficients_entry
+    from krit_cli.models.aircraft.fighter import aero_coefficients_entry
 
     out = np.empty(6)
     aero_coefficients_entry(np.array([alpha, beta, pwb, 0.0, 0.0, asym, 1.0]), np.array([phs, 0.0, 0.0, 0.0]), p, ao, out)

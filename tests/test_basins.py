@@ -1,4 +1,4 @@
-"""Domains of attraction (krit_cli.numerics.basins) against closed-form basins.
+"""Domains of attraction (krit_cli.numerics.basins.domains) against closed-form basins.
 
 * Bistable x' = x - x^3, y' = -y: stable equilibria (+-1, 0), saddle at the origin; the basins
   are x > 0 and x < 0 exactly (the line x = 0 is the saddle's stable manifold). Lyapunov
@@ -26,10 +26,10 @@ import numpy as np
 import pytest
 from numba import njit
 
-from krit_cli.numerics import basins as B
-from krit_cli.numerics import integrate as it
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.signatures import RHS_SIG, ModelFunctions
+from krit_cli.numerics.basins import domains as B
+from krit_cli.numerics.trajectories import integrate as it
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
 
 
 @njit(RHS_SIG, cache=True)
@@ -229,8 +229,8 @@ def test_diverged_unresolved_and_failed_labels():
 
 def test_numba_cache_hit_in_a_second_process():
     code = ("import numpy as np\n"
-            "from krit_cli.numerics import basins as B\n"
-            "from krit_cli.numerics.derivatives import missing_jacobian\n"
+            "from krit_cli.numerics.basins import domains as B\n"
+            "from krit_cli.numerics.core.derivatives import missing_jacobian\n"
             "from krit_cli.models import get_model\n"
             "m = get_model('pitchfork')\n"
             "B.equilibrium_attractor(m.funcs, [1.0, 0.0], np.array([1.0]), r_max=1.0)\n"

@@ -251,7 +251,7 @@ def test_listed_unstable_cycle_is_refused_and_reported(cli, tmp_path, write_stud
 
 
 def test_report_status_names_match_the_integrator_codes():
-    from krit_cli.numerics import integrate as it
+    from krit_cli.numerics.trajectories import integrate as it
     from krit_cli.reports.basin import _STATUS
 
     assert _STATUS == {it.T_END: "T_END", it.ENTERED: "ENTERED", it.DIVERGED: "DIVERGED",

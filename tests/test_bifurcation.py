@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 from numba import njit
 
-from krit_cli.numerics.bifurcation import bilinear, first_lyapunov, hopf_test
-from krit_cli.numerics.stability import classify as stability_class
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.equilibria import continue_equilibrium
-from krit_cli.numerics.results import BranchStatus, ContinuationSettings, SpecialKind, Stability
-from krit_cli.numerics.signatures import RHS_SIG, ModelFunctions
+from krit_cli.numerics.equilibria.detect import bilinear, first_lyapunov, hopf_test
+from krit_cli.numerics.core.stability import classify as stability_class
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+from krit_cli.numerics.core.results import BranchStatus, ContinuationSettings, SpecialKind, Stability
+from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
 
 
 def test_stability_classes():

@@ -14,10 +14,10 @@ from numba import njit
 from scipy.integrate import solve_ivp
 
 from krit_cli.models import get_model
-from krit_cli.numerics import collocation as col
-from krit_cli.numerics import orbits as O
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.signatures import RHS_SIG, ModelFunctions
+from krit_cli.numerics.orbits import collocation as col
+from krit_cli.numerics.orbits import families as O
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
 
 
 @njit(RHS_SIG, cache=True)

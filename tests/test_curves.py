@@ -1,4 +1,4 @@
-"""Fold and Hopf curves in two parameters (numerics/curves.py) against closed forms.
+"""Fold and Hopf curves in two parameters (numerics/curves/continuation.py) against closed forms.
 
 References (all independent of the code under test):
 * cusp normal form x' = b1 + b2 x - x^3, y' = -y: fold curve b2 = 3 x^2, b1 = -2 x^3
@@ -34,15 +34,15 @@ import pytest
 from numba import njit
 
 from krit_cli.models import get_model
-from krit_cli.numerics.curves import (
+from krit_cli.numerics.curves.continuation import (
     CurveSettings,
     CurveSpecialKind,
     continue_fold_curve,
     continue_hopf_curve,
 )
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.results import BranchStatus
-from krit_cli.numerics.signatures import RHS_SIG, ModelFunctions
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.core.results import BranchStatus
+from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
 
 TOL = 1e-8
 
@@ -388,8 +388,8 @@ def test_second_process_hits_the_cache():
         """
         import json, numpy as np
         from krit_cli.models import get_model
-        from krit_cli.numerics import curves_core
-        from krit_cli.numerics.curves import continue_fold_curve, CurveSettings
+        from krit_cli.numerics.curves import kernels as curves_core
+        from krit_cli.numerics.curves.continuation import continue_fold_curve, CurveSettings
         f = get_model("ab_reaction").funcs
         c = continue_fold_curve(f, [2/3, 3.0], [2*np.exp(-3), 13.5, 2.0], 0, 1, CurveSettings(max_points=5))
         s = curves_core.curve_entry.stats

@@ -15,10 +15,10 @@ import pytest
 from scipy.optimize import brentq
 
 from krit_cli.models import get_model
-from krit_cli.numerics.curves import CurveSettings, CurveSpecialKind, continue_fold_curve, continue_hopf_curve
-from krit_cli.numerics.results import BranchStatus, ContinuationSettings, SpecialKind
+from krit_cli.numerics.curves.continuation import CurveSettings, CurveSpecialKind, continue_fold_curve, continue_hopf_curve
+from krit_cli.numerics.core.results import BranchStatus, ContinuationSettings, SpecialKind
 
-equilibria = pytest.importorskip("krit_cli.numerics.equilibria")
+equilibria = pytest.importorskip("krit_cli.numerics.equilibria.continuation")
 
 TOL = 1e-8
 

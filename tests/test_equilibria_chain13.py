@@ -6,11 +6,11 @@ import pytest
 from scipy.optimize import brentq
 
 from krit_cli.models import get_model
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.equilibria import continue_equilibrium
-from krit_cli.numerics.newton import newton_equilibrium
-from krit_cli.numerics.results import BranchStatus, ContinuationSettings, SpecialKind
-from krit_cli.numerics.signatures import ModelFunctions
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+from krit_cli.numerics.core.newton import newton_equilibrium
+from krit_cli.numerics.core.results import BranchStatus, ContinuationSettings, SpecialKind
+from krit_cli.numerics.core.signatures import ModelFunctions
 
 N = 6
 
@@ -63,7 +63,7 @@ def test_chain13_jacobian_matches_fd():
     p = m.param_vector()
     x = np.random.default_rng(3).standard_normal(13)
     Jfd = np.empty((13, 13))
-    from krit_cli.numerics.derivatives import jacobian_entry
+    from krit_cli.numerics.core.derivatives import jacobian_entry
 
     jacobian_entry(m.rhs, missing_jacobian, False, x, p, Jfd)
     np.testing.assert_allclose(m.jacobian(x, p), Jfd, atol=1e-8)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy.interpolate import RegularGridInterpolator
 
-from krit_cli.models.tabulated import load_tabulated_model
-from krit_cli.numerics.trim import TrimStatus, trim_flight
+from krit_cli.models.aircraft.tabulated import load_tabulated_model
+from krit_cli.models.aircraft.trim import TrimStatus, trim_flight
 
 ROOT = Path(__file__).resolve().parents[1]
 HIFI = ROOT.parent / "shared" / "reference" / "f16-nasa-tp1538-hifi"

@@ -15,8 +15,8 @@ import pytest
 import yaml
 from scipy.optimize import least_squares
 
-from krit_cli.models.tabulated import AircraftDescription, build_model
-from krit_cli.numerics.trim import TrimStatus, trim_flight
+from krit_cli.models.aircraft.tabulated import AircraftDescription, build_model
+from krit_cli.models.aircraft.trim import TrimStatus, trim_flight
 
 ROOT = Path(__file__).resolve().parents[1]
 REF = ROOT.parent / "shared" / "reference" / "f16-stevens-lewis"

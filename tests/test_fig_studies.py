@@ -8,7 +8,7 @@ fighter, end to end through the CLI (in-process), checked against independent re
   H2 = -30.449 deg, +-0.5 deg); stability labels of the symmetric branch vs numpy eigenvalues of
   an independent central-difference Jacobian at CSV rows.
 * fig06-08: existence/stability of the orbit families at the paper's stabilator values, the
-  amplitude order, and one orbit's period vs a direct simulation (krit_cli.numerics.integrate,
+  amplitude order, and one orbit's period vs a direct simulation (krit_cli.numerics.trajectories.integrate,
   located section crossings) to 1e-4 relative.
 """
 
@@ -63,7 +63,7 @@ def run_study(tmp_path_factory):
 
 
 def _cl(alpha, beta, controls, p, ao):
-    from krit_cli.models.aircraft import aero_coefficients_entry
+    from krit_cli.models.aircraft.fighter import aero_coefficients_entry
 
     out = np.empty(6)
     asym, basym = p[ao - 2], p[ao - 1]  # the physical block ends with the two switches
@@ -256,7 +256,7 @@ def test_fig06_wing_rock_families(run_study):
 
 def _period_by_simulation(model, x0, p, T, periods=12):
     """Period of the orbit through x0 from located crossings of the plane beta = beta(x0), upward."""
-    from krit_cli.numerics.integrate import PlaneEvent, integrate
+    from krit_cli.numerics.trajectories.integrate import PlaneEvent, integrate
 
     n = model.n_states
     normal = np.zeros(n)
@@ -327,7 +327,7 @@ def test_fighter_coefficient_outputs_closed_loop_and_cache(tmp_path):
     from types import SimpleNamespace
 
     from krit_cli.models import get_model
-    from krit_cli.models.aircraft import aero_coefficients_entry
+    from krit_cli.models.aircraft.fighter import aero_coefficients_entry
     from krit_cli.runners.sweep import model_outputs, run
     from krit_cli.schema.sweep import SweepStudy
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from krit_cli.models import get_model
-from krit_cli.numerics import floquet as F
-from krit_cli.numerics import orbits as O
+from krit_cli.numerics.orbits import floquet as F
+from krit_cli.numerics.orbits import families as O
 
 
 def _lorenz_branch(ntst=60):

@@ -12,8 +12,8 @@ from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from krit_cli.models import benchmarks as _bench
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.integrate import (
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.trajectories.integrate import (
     DIVERGED,
     ENTERED,
     EVENT,
@@ -28,7 +28,7 @@ from krit_cli.numerics.integrate import (
     integrate,
     integrate_ensemble,
 )
-from krit_cli.numerics.signatures import JAC_SIG, RHS_SIG, ModelFunctions
+from krit_cli.numerics.core.signatures import JAC_SIG, RHS_SIG, ModelFunctions
 
 METHODS = ["dopri5", "rosenbrock"]
 
@@ -377,8 +377,8 @@ def test_second_process_hits_the_cache():
     code = (
         "import numpy as np\n"
         "from krit_cli.models.benchmarks import lorenz\n"
-        "from krit_cli.numerics import integrate_kernels as k\n"
-        "from krit_cli.numerics.integrate import integrate, integrate_ensemble\n"
+        "from krit_cli.numerics.trajectories import kernels as k\n"
+        "from krit_cli.numerics.trajectories.integrate import integrate, integrate_ensemble\n"
         "m = lorenz()\n"
         "integrate(m.funcs, [1.0, 1.0, 1.0], [28.0, 10.0, 8/3], (0.0, 1.0))\n"
         "integrate_ensemble(m.funcs, np.ones((4, 3)), [28.0, 10.0, 8/3], 1.0)\n"
@@ -399,7 +399,7 @@ def _sqrt_decay(x, p, out):
 
 @pytest.mark.parametrize("method", METHODS)
 def test_nonfinite_rhs_reported_as_status(method):
-    from krit_cli.numerics.integrate import NONFINITE
+    from krit_cli.numerics.trajectories.integrate import NONFINITE
 
     tr = integrate(ModelFunctions(_sqrt_decay, missing_jacobian, False), [1.0], [], (0.0, 5.0), method=method)
     assert tr.status == NONFINITE and not tr.success

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from numba import njit
 
-from krit_cli.numerics.derivatives import fd_jacobian_forward, missing_jacobian
-from krit_cli.numerics.integrate import T_END, PlaneEvent, integrate, integrate_ensemble
-from krit_cli.numerics.signatures import JAC_SIG, RHS_SIG, ModelFunctions
+from krit_cli.numerics.core.derivatives import fd_jacobian_forward, missing_jacobian
+from krit_cli.numerics.trajectories.integrate import T_END, PlaneEvent, integrate, integrate_ensemble
+from krit_cli.numerics.core.signatures import JAC_SIG, RHS_SIG, ModelFunctions
 
 
 @njit(RHS_SIG, cache=True)

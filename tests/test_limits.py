@@ -1,4 +1,4 @@
-"""Points where a control surface reaches its deflection limit (numerics/limits.py, LIM points).
+"""Points where a control surface reaches its deflection limit (numerics/equilibria/limits.py, LIM points).
 
 * A closed-form system: x1' = mu - x1 - x1^3, x2' = -x2 with the limits -1/2 <= x1 <= 1; the
   located points must be mu = 2 (x1 = 1) and mu = -5/8 (x1 = -1/2) to 1e-10.
@@ -20,7 +20,7 @@ import pytest
 from numba import njit
 
 from conftest import needs_continuation
-from krit_cli.numerics.signatures import RHS_SIG, ModelFunctions
+from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
 
 DEG = math.pi / 180.0
 
@@ -44,10 +44,10 @@ def _rows(path):
 
 @needs_continuation
 def test_limit_points_of_a_closed_form_branch():
-    from krit_cli.numerics.derivatives import missing_jacobian
-    from krit_cli.numerics.equilibria import continue_equilibrium
-    from krit_cli.numerics.limits import branch_margins, find_limit_crossings
-    from krit_cli.numerics.results import ContinuationSettings
+    from krit_cli.numerics.core.derivatives import missing_jacobian
+    from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+    from krit_cli.numerics.equilibria.limits import branch_margins, find_limit_crossings
+    from krit_cli.numerics.core.results import ContinuationSettings
 
     funcs = ModelFunctions(cubic_rhs, missing_jacobian, False)
     p = np.array([-2.0])
@@ -92,7 +92,7 @@ start:
 @pytest.mark.parametrize("case", ["stabilator", "eta"])
 def test_fighter_limit_points_through_the_cli(cli, tmp_path, write_study, case):
     from krit_cli.models import get_model
-    from krit_cli.numerics.newton import newton_equilibrium
+    from krit_cli.numerics.core.newton import newton_equilibrium
 
     if case == "stabilator":
         text = CLOSED_LOOP.format(name="lim_phis", phi_s=-30.0, k_beta=1.0, param="phi_s_cmd", lo=-37.0, hi=-30.0,

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from krit_cli.models import get_model
-from krit_cli.numerics.linalg import det, lu_factor, lu_logdet, solve
-from krit_cli.numerics.newton import newton_equilibrium
+from krit_cli.numerics.core.linalg import det, lu_factor, lu_logdet, solve
+from krit_cli.numerics.core.newton import newton_equilibrium
 
 
 @pytest.mark.parametrize("n", [1, 3, 13, 40])
@@ -71,7 +71,7 @@ def test_newton_reports_non_convergence():
 
 @pytest.mark.parametrize("n", [1, 2, 13, 40])
 def test_eigvals_real_against_numpy(n):
-    from krit_cli.numerics.linalg import eigvals_real
+    from krit_cli.numerics.core.linalg import eigvals_real
 
     A = np.random.default_rng(100 + n).standard_normal((n, n))
     A0 = A.copy()

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from krit_cli.models import get_model
-from krit_cli.numerics import orbits as O
-from krit_cli.numerics.bifurcation import first_lyapunov
+from krit_cli.numerics.orbits import families as O
+from krit_cli.numerics.equilibria.detect import first_lyapunov
 
 
 @pytest.mark.parametrize("c, d", [(-1.0, 0.7), (1.0, 0.7), (-0.3, -2.0), (2.5, 0.0)])

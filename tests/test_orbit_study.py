@@ -354,7 +354,7 @@ def test_switch_at_period_doubling_rossler(cli, tmp_path, write_study):
     The PD parameter is checked against an independent location by shooting (root in a of
     min Re(mu) + 1, multipliers from the RK4 monodromy matrix)."""
     from krit_cli.models.user import load_user_model
-    from krit_cli.numerics.orbits import shoot_orbit
+    from krit_cli.numerics.orbits.families import shoot_orbit
 
     (tmp_path / "rossler.py").write_text(ROSSLER_MODEL)
     p = write_study("""

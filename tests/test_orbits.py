@@ -13,8 +13,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, fsolve
 
 from krit_cli.models import get_model
-from krit_cli.numerics import orbits as O
-from krit_cli.numerics.signatures import JAC_SIG, RHS_SIG, ModelFunctions
+from krit_cli.numerics.orbits import families as O
+from krit_cli.numerics.core.signatures import JAC_SIG, RHS_SIG, ModelFunctions
 
 
 @njit(RHS_SIG, cache=True)
@@ -216,7 +216,7 @@ def test_second_process_hits_the_cache():
         """
         import numpy as np
         from krit_cli.models import get_model
-        from krit_cli.numerics import orbits as O, collocation as col, shooting as sh, floquet as fl
+        from krit_cli.numerics.orbits import families as O, collocation as col, shooting as sh, floquet as fl
         m = get_model("hopf_normal_form")
         p = np.array([0.0, 1.0, -1.0, 0.0])
         st = O.orbit_from_hopf(m.funcs, np.zeros(2), 0.0, 1.0, np.array([1.0, -1j]), p, 0, 0.05, ntst=10)
@@ -256,7 +256,7 @@ def test_family_shrinking_onto_the_hopf_point_stops_with_reason():
 def test_start_from_special_point_and_regrid():
     """A Hopf SpecialPoint (as the equilibrium continuation returns it) starts a family; a start
     built on another mesh is re-interpolated onto the settings' NTST / NCOL."""
-    from krit_cli.numerics.results import SpecialKind, SpecialPoint
+    from krit_cli.numerics.core.results import SpecialKind, SpecialPoint
 
     m = get_model("hopf_normal_form")
     p = np.array([0.0, 1.0, -1.0, 0.4])

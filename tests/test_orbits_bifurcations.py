@@ -11,9 +11,9 @@ Hopf normal form (x1, x2) (c = -1, d = 0) times
 import numpy as np
 from numba import njit
 
-from krit_cli.numerics import orbits as O
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.signatures import RHS_SIG, ModelFunctions
+from krit_cli.numerics.orbits import families as O
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
 
 
 @njit(RHS_SIG, cache=True)

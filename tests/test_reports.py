@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES
-from krit_cli.numerics.results import Branch, BranchStatus, ContinuationSettings, SpecialKind, SpecialPoint
+from krit_cli.numerics.core.results import Branch, BranchStatus, ContinuationSettings, SpecialKind, SpecialPoint
 from krit_cli.reports import get_report
 from krit_cli.reports.atomic import OutputError, check_output_dir, staged_directory, write_text_atomic
 from krit_cli.reports.continuation import label_special_points

@@ -1,4 +1,4 @@
-"""Systematic search for all equilibria in a box (numerics/search.py, numerics/stability.py).
+"""Systematic search for all equilibria in a box (numerics/equilibria/search.py, numerics/core/stability.py).
 
 References: closed-form roots of polynomial systems, eigenvalues of hand-written analytic
 Jacobians (numpy), and an independent numpy recomputation of the sign-exclusion mask.
@@ -14,17 +14,17 @@ import pytest
 from numba import njit
 
 from krit_cli.models import get_model
-from krit_cli.numerics.derivatives import missing_jacobian
-from krit_cli.numerics.results import Stability
-from krit_cli.numerics.search import (
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.core.results import Stability
+from krit_cli.numerics.equilibria.search import (
     MAX_CELLS,
     N_STATS,
     active_cells,
     default_cells,
     search_equilibria,
 )
-from krit_cli.numerics.signatures import RHS_SIG, ModelFunctions
-from krit_cli.numerics.stability import classify, stability_class
+from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
+from krit_cli.numerics.core.stability import classify, stability_class
 
 ROOT_TOL = 1e-10
 
@@ -305,7 +305,7 @@ def test_second_process_hits_cache():
     code = (
         "import json, numpy as np\n"
         "from krit_cli.models import get_model\n"
-        "from krit_cli.numerics import search\n"
+        "from krit_cli.numerics.equilibria import search\n"
         "m = get_model('poly_roots')\n"
         "search.search_equilibria(m.funcs, m.param_vector(), [-2, -2], [2, 2], 4)\n"
         "print(json.dumps({f: sum(getattr(search, f).stats.cache_hits.values()) for f in "

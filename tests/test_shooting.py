@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from krit_cli.models import get_model
-from krit_cli.numerics import orbits as O
+from krit_cli.numerics.orbits import families as O
 
 
 def _ivp_period(m, p, x0):

@@ -17,8 +17,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
 from krit_cli.models import builtin_names, get_model
-from krit_cli.numerics.results import Stability
-from krit_cli.numerics.search import search_equilibria
+from krit_cli.numerics.core.results import Stability
+from krit_cli.numerics.equilibria.search import search_equilibria
 
 RR_LOWER = np.array([-1.57, -1.0, -2.0, -2.0, -5.0])
 RR_UPPER = -RR_LOWER

@@ -20,7 +20,7 @@ import pytest
 from numba import njit
 
 from krit_cli.models.base import Model, Quantity
-from krit_cli.numerics.signatures import RHS_SIG
+from krit_cli.numerics.core.signatures import RHS_SIG
 
 
 def _rows(path):

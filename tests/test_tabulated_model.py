@@ -1,4 +1,4 @@
-"""models/tabulated.py: description validation, CSV reading, atmosphere, and the 6-DOF equations
+"""models/aircraft/tabulated.py: description validation, CSV reading, atmosphere, and the 6-DOF equations
 against an independent vector-form Newton-Euler evaluation."""
 
 import copy
@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 import yaml
 
-from krit_cli.models.tabulated import (
+from krit_cli.models.aircraft.tabulated import (
     TabulatedModelError,
     atmosphere,
     build_model,
     load_tabulated_model,
 )
-from krit_cli.models.tabulated_schema import AircraftDescription, number_expression
+from krit_cli.models.aircraft.tabulated_schema import AircraftDescription, number_expression
 
 D2R = math.pi / 180
 
@@ -290,7 +290,7 @@ def test_generated_rhs_is_loaded_from_the_cache_by_a_second_process(tmp_path):
     (tmp_path / "toy.yaml").write_text(yaml.safe_dump(raw))
     code = textwrap.dedent(
         f"""
-        from krit_cli.models.tabulated import load_tabulated_model
+        from krit_cli.models.aircraft.tabulated import load_tabulated_model
         m = load_tabulated_model({str(tmp_path / 'toy.yaml')!r}, rhs_mode="generated")
         m.evaluate(m.state_vector({{'V': 150}}), m.param_vector())
         print(sum(m.rhs.stats.cache_hits.values()), sum(m.rhs.stats.cache_misses.values()),
@@ -320,7 +320,7 @@ def test_second_process_hits_the_kernel_cache(tmp_path):
     code = textwrap.dedent(
         f"""
         import time, numpy as np
-        from krit_cli.models.tabulated import load_tabulated_model, tabulated_rhs_c, tabulated_aux
+        from krit_cli.models.aircraft.tabulated import load_tabulated_model, tabulated_rhs_c, tabulated_aux
         m = load_tabulated_model({str(tmp_path / 'toy.yaml')!r}, rhs_mode="interpreted")
         m.evaluate(m.state_vector({{'V': 150}}), m.param_vector())
         m.extras['tabulated'].aux(m.state_vector({{'V': 150}}), m.param_vector())

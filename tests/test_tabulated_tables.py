@@ -1,4 +1,4 @@
-"""numerics/tables.py: multilinear and natural-spline table interpolation against scipy and closed forms."""
+"""models/aircraft/tables.py: multilinear and natural-spline table interpolation against scipy and closed forms."""
 
 import subprocess
 import sys
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline, RegularGridInterpolator
 
-from krit_cli.numerics.tables import HEADER, LINEAR, SPLINE, TablePack, natural_spline_matrix, table_eval_grad_entry
+from krit_cli.models.aircraft.tables import HEADER, LINEAR, SPLINE, TablePack, natural_spline_matrix, table_eval_grad_entry
 
 
 def _grid(rng, n):
@@ -175,7 +175,7 @@ def test_second_process_hits_the_cache():
     code = textwrap.dedent(
         """
         import numpy as np
-        from krit_cli.numerics.tables import TablePack, SPLINE, table_eval_grad_entry
+        from krit_cli.models.aircraft.tables import TablePack, SPLINE, table_eval_grad_entry
         tp = TablePack(); tp.add([[0.0, 1.0, 2.0]], [0.0, 1.0, 0.0], SPLINE)
         f, i = tp.arrays()
         table_eval_grad_entry(f, i, 0, 0.5, 0.0, 0.0)

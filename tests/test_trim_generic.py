@@ -1,4 +1,4 @@
-"""numerics/trim.py on closed-form systems: solutions, bounds, no-trim statuses, cache."""
+"""models/aircraft/trim.py on closed-form systems: solutions, bounds, no-trim statuses, cache."""
 
 import math
 import subprocess
@@ -10,8 +10,8 @@ import pytest
 from numba import njit
 
 from krit_cli.models import get_model
-from krit_cli.numerics.signatures import RHS_SIG
-from krit_cli.numerics.trim import KIN_GAMMA, KIN_RATES, TrimProblem, TrimStatus, solve_trim, trim_residual
+from krit_cli.numerics.core.signatures import RHS_SIG
+from krit_cli.models.aircraft.trim import KIN_GAMMA, KIN_RATES, TrimProblem, TrimStatus, solve_trim, trim_residual
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +100,7 @@ def test_second_process_hits_the_cache():
         """
         import numpy as np
         from krit_cli.models import get_model
-        from krit_cli.numerics.trim import TrimProblem, solve_trim, trim_residual, trim_jacobian
+        from krit_cli.models.aircraft.trim import TrimProblem, solve_trim, trim_residual, trim_jacobian
         m = get_model("saddle_node")
         prob = TrimProblem(np.zeros(2), np.array([4.0]), [0, 1], [], [0, 1], [-np.inf] * 2, [np.inf] * 2)
         r = solve_trim(m.rhs, prob, [1.5, 0.1])

@@ -59,7 +59,7 @@ def test_level_trims_of_the_fighter(cli, tmp_path):
 @pytest.mark.parametrize("turn_rate", [0.0, 10.0])
 def test_a_trim_is_an_equilibrium_of_the_simulation(cli, tmp_path, write_study, turn_rate):
     from krit_cli.models import get_model
-    from krit_cli.numerics.integrate import integrate
+    from krit_cli.numerics.trajectories.integrate import integrate
 
     fixed = "{eta: 0.0, phi: 0.0}" if turn_rate == 0.0 else "{eta: 0.0, beta: 0.0}"
     bank = "" if turn_rate == 0.0 else ", phi: 20.0"

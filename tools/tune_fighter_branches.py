@@ -6,8 +6,8 @@ import sys
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from tune_fighter_explore import *  # noqa: E402,F403
-from krit_cli.numerics.equilibria import continue_with_branch_switching  # noqa: E402
-from krit_cli.numerics.results import ContinuationSettings  # noqa: E402
+from krit_cli.numerics.equilibria.continuation import continue_with_branch_switching  # noqa: E402
+from krit_cli.numerics.core.results import ContinuationSettings  # noqa: E402
 
 
 def branches(ov, phi_lo=-40.0, phi_hi=-10.0, start=-20.0, max_branches=8, max_points=600):

@@ -12,8 +12,8 @@ import numpy as np
 from scipy.optimize import fsolve
 
 from krit_cli.models import get_model
-from krit_cli.models.aircraft import fighter_open_rhs, fighter_rhs
-from krit_cli.numerics.shooting import flow_samples
+from krit_cli.models.aircraft.fighter import fighter_open_rhs, fighter_rhs
+from krit_cli.numerics.orbits.shooting import flow_samples
 
 DEG = math.pi / 180.0
 
@@ -90,7 +90,7 @@ def crossings(rows):
 
 
 def rk4_open(x0, p, dt, nsteps, nsave):
-    """Fixed-step RK4 of fighter_open (krit_cli.numerics.shooting.flow_samples); every nsave-th state."""
+    """Fixed-step RK4 of fighter_open (krit_cli.numerics.orbits.shooting.flow_samples); every nsave-th state."""
     return flow_samples(fighter_open_rhs, np.ascontiguousarray(x0, dtype=float), p, dt * nsteps, nsteps, nsave)
 
 

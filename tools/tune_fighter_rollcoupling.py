@@ -14,8 +14,8 @@ from scipy.optimize import fsolve
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from krit_cli.models import get_model
-from krit_cli.numerics.equilibria import continue_equilibrium
-from krit_cli.numerics.results import ContinuationSettings
+from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+from krit_cli.numerics.core.results import ContinuationSettings
 
 DEG = math.pi / 180.0
 M5 = get_model("fighter_rollcoupling")

@@ -116,8 +116,8 @@ def find_spins(p, alpha_deg=(48.0, 88.0), step=0.5):
 def balance_curve(x, p, name, direction, span, max_points=4000):
     """krit continuation of the equilibrium x in the coefficient ``name``: with cm0 (pitch only) the
     roll/yaw-balance curve of figure 4a, with cn_as (yaw only) the pitch-balance curve."""
-    from krit_cli.numerics.equilibria import continue_equilibrium
-    from krit_cli.numerics.results import ContinuationSettings
+    from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+    from krit_cli.numerics.core.results import ContinuationSettings
 
     k = M8.param_index(name)
     st = ContinuationSettings(ds=0.002, ds_max=0.01, max_points=max_points, param_min=p[k] - span,
@@ -132,8 +132,8 @@ def continue_in_cm0(x, p, direction, span=0.3, max_points=4000):
     (all equations but the pitch balance hold along it, folds in alpha included); the steady
     spins are its crossings of the nominal cm0.
     """
-    from krit_cli.numerics.equilibria import continue_equilibrium
-    from krit_cli.numerics.results import ContinuationSettings
+    from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+    from krit_cli.numerics.core.results import ContinuationSettings
 
     k = M8.param_index("cm0")
     st = ContinuationSettings(ds=0.002, ds_max=0.01, max_points=max_points, param_min=p[k] - span,
@@ -172,7 +172,7 @@ def find_spins_krit(p, seeds=None, max_beta_deg=30.0):
 
 def krit_search(x, p, rel=0.03):
     """numerics.search.search_equilibria in a box around x (2 cells per state): solutions near x."""
-    from krit_cli.numerics.search import search_equilibria
+    from krit_cli.numerics.equilibria.search import search_equilibria
 
     half = np.maximum(rel * np.abs(x), np.array([1, 1, 1, 1, 1, 100, 1, 1]) * 0.5 * DEG)
     res = search_equilibria(M8.funcs, p, x - half, x + half, cells=2)
@@ -181,8 +181,8 @@ def krit_search(x, p, rel=0.03):
 
 def krit_branch(x, p, dphi_deg=3.0, max_points=200):
     """numerics.equilibria.continue_equilibrium of a spin in phi_s (both directions)."""
-    from krit_cli.numerics.equilibria import continue_equilibrium
-    from krit_cli.numerics.results import ContinuationSettings
+    from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+    from krit_cli.numerics.core.results import ContinuationSettings
 
     k = M8.param_index("phi_s")
     out = []
@@ -195,7 +195,7 @@ def krit_branch(x, p, dphi_deg=3.0, max_points=200):
 
 def simulate(x0, p, T=300.0):
     """numerics.integrate (dopri5, rtol 1e-9) from x0; returns the Trajectory sampled each second."""
-    from krit_cli.numerics.integrate import integrate
+    from krit_cli.numerics.trajectories.integrate import integrate
 
     return integrate(M8.funcs, x0, p, (0.0, T), rtol=1e-9, atol=1e-11, t_eval=np.linspace(0.0, T, int(T) + 1))
 

@@ -45,12 +45,13 @@ def _module_index() -> dict[str, str]:
     if _index is None:
         _index = {}
         here = Path(__file__).parent
-        for info in pkgutil.iter_modules(__path__):
-            if info.name in _NOT_MODEL_MODULES or info.name.startswith("_"):
+        for info in pkgutil.walk_packages(__path__, prefix=f"{__name__}."):
+            short = info.name.rsplit(".", 1)[-1]
+            if info.ispkg or short in _NOT_MODEL_MODULES or short.startswith("_"):
                 continue
-            text = (here / f"{info.name}.py").read_text(encoding="utf-8")
-            for name in _REGISTER_CALL.findall(text):
-                _index[name] = f"{__name__}.{info.name}"
+            source = here.joinpath(*info.name.split(".")[2:]).with_suffix(".py")
+            for name in _REGISTER_CALL.findall(source.read_text(encoding="utf-8")):
+                _index[name] = info.name
     return _index
 
 

@@ -58,13 +58,13 @@ class Model:
     """A dynamical system dx/dt = f(x, p).
 
     ``rhs`` and ``jac`` are numba dispatchers compiled with the signatures of
-    :mod:`krit_cli.numerics.signatures`; ``jac`` is None when the model has no
+    :mod:`krit_cli.numerics.core.signatures`; ``jac`` is None when the model has no
     analytic Jacobian (solvers then use central differences).
 
     ``limits`` name the deflection limits of a model with saturated controls and
     ``limit_margins(x, p, out)`` (the rhs signature, ``out`` of length ``len(limits)``) writes
     one margin per limit: positive inside, zero where the surface reaches that limit
-    (:mod:`krit_cli.numerics.limits`); the unit of a limit is that of its margin.
+    (:mod:`krit_cli.numerics.equilibria.limits`); the unit of a limit is that of its margin.
     """
 
     name: str
@@ -141,14 +141,14 @@ class Model:
         """The analytic Jacobian, or the NaN placeholder the solvers expect with has_jac=False."""
         if self.jac is not None:
             return self.jac
-        from ..numerics.derivatives import missing_jacobian
+        from ..numerics.core.derivatives import missing_jacobian
 
         return missing_jacobian
 
     @property
     def funcs(self):
         """(rhs, jac, has_jac) as the solvers take them."""
-        from ..numerics.signatures import ModelFunctions
+        from ..numerics.core.signatures import ModelFunctions
 
         return ModelFunctions(self.rhs, self.jac_or_placeholder(), self.has_jac)
 
@@ -168,7 +168,7 @@ class Model:
 
     def jacobian(self, x, p) -> np.ndarray:
         """df/dx at (x, p): analytic when available, else central differences."""
-        from ..numerics.derivatives import jacobian_entry
+        from ..numerics.core.derivatives import jacobian_entry
 
         J = np.empty((self.n_states, self.n_states))
         jacobian_entry(

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..numerics.signatures import JAC_SIG, RHS_SIG
+from ..numerics.core.signatures import JAC_SIG, RHS_SIG
 from . import register_model
 from .base import Model, Quantity
 

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..numerics.signatures import JAC_SIG, RHS_SIG
+from ..numerics.core.signatures import JAC_SIG, RHS_SIG
 from . import register_model
 from .base import Model, Quantity
 

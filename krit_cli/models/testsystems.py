@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..numerics.signatures import JAC_SIG, RHS_SIG
+from ..numerics.core.signatures import JAC_SIG, RHS_SIG
 from . import register_model
 from .base import Model, Quantity
 

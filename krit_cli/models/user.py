@@ -121,7 +121,7 @@ def load_user_model(path) -> Model:
         raise UserModelError(f"{file}: names used both as state and parameter: {', '.join(sorted(clash))}")
     from numba import njit
 
-    from ..numerics.signatures import JAC_SIG, RHS_SIG
+    from ..numerics.core.signatures import JAC_SIG, RHS_SIG
 
     def compile_one(name, sig):
         fn = getattr(module, name)

@@ -43,7 +43,7 @@ _STATUS = {0: "T_END", 1: "ENTERED", 2: "DIVERGED", 3: "STEP_TOO_SMALL", 4: "MAX
 
 
 def _status_name(code) -> str:
-    """Short name of an integrator status code (krit_cli.numerics.integrate_kernels)."""
+    """Short name of an integrator status code (krit_cli.numerics.trajectories.kernels)."""
     return _STATUS.get(int(code), f"STATUS_{int(code)}")
 
 
@@ -90,7 +90,7 @@ def attractor_rows(result):
         rows.append([k, a.name, a.kind, a.source, period] + [_num(v) for v in pt] +
                     ["stable", stab, nb, size, n, _num(frac), _num(mt)])
     if bm is not None:
-        from ..numerics.basins import DIVERGED, FAILED, UNRESOLVED
+        from ..numerics.basins.domains import DIVERGED, FAILED, UNRESOLVED
 
         for lab in (UNRESOLVED, DIVERGED, FAILED):
             n = int(np.sum(bm.labels == lab))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..models.base import to_interface
-from ..numerics.results import SpecialKind, Stability
+from ..numerics.core.results import SpecialKind, Stability
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
@@ -303,7 +303,7 @@ def _profile_selection(result, fam):
 
 
 def _sampled_profile(orbit, npts, ncol):
-    from ..numerics.orbits import orbit_profile
+    from ..numerics.orbits.families import orbit_profile
 
     if orbit.mesh is None:
         return orbit.t, orbit.x

@@ -11,7 +11,7 @@ import io
 
 import numpy as np
 
-from ..numerics.results import SpecialKind, Stability
+from ..numerics.core.results import SpecialKind, Stability
 
 LINESTYLES = {
     Stability.STABLE: "-",

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..models.base import to_interface
-from ..numerics.results import Stability
+from ..numerics.core.results import Stability
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame

@@ -1,5 +1,5 @@
 """Runner of ``basin`` studies: section plane -> attractors and their neighbourhoods -> the
-label of every grid node (:mod:`krit_cli.numerics.basins`). No file I/O.
+label of every grid node (:mod:`krit_cli.numerics.basins.domains`). No file I/O.
 
 Failures (exit status 1, the map is still written): unresolved nodes (t_max reached without
 entering a neighbourhood), integration failures, listed attractors that could not be set up
@@ -33,7 +33,7 @@ class BasinResult(StudyResult):
     reference_equilibrium: np.ndarray | None = None
 
     def label_name(self, label: int) -> str:
-        from ..numerics.basins import LABEL_NAMES
+        from ..numerics.basins.domains import LABEL_NAMES
 
         if label >= 0:
             return self.attractors[label].name
@@ -63,7 +63,7 @@ def _guess(model, base, values) -> np.ndarray:
 
 
 def _ig(study):
-    from ..numerics.basins import IntegrationSettings
+    from ..numerics.basins.domains import IntegrationSettings
 
     g = study.integration
     return IntegrationSettings(g.method, g.rtol, g.atol, g.bound, g.max_steps)
@@ -72,8 +72,8 @@ def _ig(study):
 @register_runner("basin")
 def run(loaded, progress: Progress = no_progress) -> BasinResult:
     """Compute the basin map of a basin study (see module docstring)."""
-    from ..numerics import basins as B
-    from ..numerics.newton import newton_equilibrium
+    from ..numerics.basins import domains as B
+    from ..numerics.core.newton import newton_equilibrium
 
     study, model = loaded.study, loaded.model
     s = study.section

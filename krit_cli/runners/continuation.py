@@ -1,8 +1,8 @@
 """Runner of ``continuation`` studies: starts (Newton or cell search) -> branches -> result.
 
-Calls :func:`krit_cli.numerics.equilibria.continue_with_branch_switching` (or
+Calls :func:`krit_cli.numerics.equilibria.continuation.continue_with_branch_switching` (or
 ``continue_equilibrium`` per start and direction when switching is off), then, with an
-``orbits`` block, :func:`krit_cli.numerics.orbits.continue_orbits` from the selected Hopf
+``orbits`` block, :func:`krit_cli.numerics.orbits.families.continue_orbits` from the selected Hopf
 points (and from PD points with ``switch_at_pd``). No file I/O.
 """
 
@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import interface_unit, to_interface, to_internal
-from ..numerics.results import Branch, ContinuationSettings, SpecialPoint
+from ..numerics.core.results import Branch, ContinuationSettings, SpecialPoint
 from . import Progress, StudyResult, no_progress, register_runner
 
 
@@ -68,7 +68,7 @@ class ContinuationResult(StudyResult):
 
     def summary(self) -> str:
         """One line for the terminal: branches, points, special points by type."""
-        from ..numerics.results import SpecialKind
+        from ..numerics.core.results import SpecialKind
 
         counts = {}
         for sp in self.special_points:
@@ -107,7 +107,7 @@ def build_settings(study, model) -> ContinuationSettings:
 
 
 def _search_starts(study, model, p, result: ContinuationResult) -> list[StartInfo]:
-    from ..numerics.search import search_equilibria
+    from ..numerics.equilibria.search import search_equilibria
 
     s = study.start.search
     lower = np.array([to_internal(s.box[q.name][0], q.unit) for q in model.states], dtype=np.float64)
@@ -144,8 +144,8 @@ def _failure_text(branch: Branch, model, study) -> str:
 @register_runner("continuation")
 def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
     """Compute the equilibrium branches of a continuation study (see module docstring)."""
-    from ..numerics.equilibria import continue_equilibrium, continue_with_branch_switching
-    from ..numerics.newton import newton_equilibrium
+    from ..numerics.equilibria.continuation import continue_equilibrium, continue_with_branch_switching
+    from ..numerics.core.newton import newton_equilibrium
 
     study, model = loaded.study, loaded.model
     c = study.continuation
@@ -245,9 +245,9 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
 
 def add_limit_points(result: ContinuationResult) -> None:
     """Margins of every deflection limit at every branch row (``result.limit_margins``) and a
-    LIM special point wherever one changes sign (:mod:`krit_cli.numerics.limits`)."""
-    from ..numerics.limits import branch_margins, find_limit_crossings
-    from ..numerics.results import SpecialKind
+    LIM special point wherever one changes sign (:mod:`krit_cli.numerics.equilibria.limits`)."""
+    from ..numerics.equilibria.limits import branch_margins, find_limit_crossings
+    from ..numerics.core.results import SpecialKind
 
     model, k = result.model, result.param_index
     m = len(model.limits)
@@ -279,7 +279,7 @@ def add_limit_points(result: ContinuationResult) -> None:
 
 def build_orbit_settings(study, model):
     """OrbitSettings in internal units from the study's ``orbits`` block."""
-    from ..numerics.orbits import OrbitSettings
+    from ..numerics.orbits.families import OrbitSettings
 
     o = study.orbits
     unit = model.parameters[model.param_index(study.continuation.parameter)].unit
@@ -325,8 +325,8 @@ def _cross_check(fam: OrbitFamily, funcs, count: int, rtol: float, floquet_tol: 
                  result: ContinuationResult) -> None:
     """Recompute ``count`` evenly spaced orbits of the family (among those whose trivial
     multiplier is within ``floquet_tol`` of 1) by multiple shooting
-    (:func:`krit_cli.numerics.orbits.shoot_orbit`) and record the period difference."""
-    from ..numerics.orbits import shoot_orbit
+    (:func:`krit_cli.numerics.orbits.families.shoot_orbit`) and record the period difference."""
+    from ..numerics.orbits.families import shoot_orbit
 
     b = fam.branch
     # orbits with a reliable trivial multiplier only: near a homoclinic orbit single shooting is ill-conditioned
@@ -357,7 +357,7 @@ def _cross_check(fam: OrbitFamily, funcs, count: int, rtol: float, floquet_tol: 
 def run_orbits(study, model, result: ContinuationResult, progress: Progress = no_progress) -> None:
     """Families of periodic orbits from the Hopf points selected by ``orbits.from_hopf``
     (labels as in special_points.csv); results and statuses go into ``result``."""
-    from ..numerics.orbits import continue_orbits, orbit_from_special_point, switch_at_pd, OrbitSpecialKind
+    from ..numerics.orbits.families import continue_orbits, orbit_from_special_point, switch_at_pd, OrbitSpecialKind
     from ..reports.continuation import label_special_points
 
     o = study.orbits

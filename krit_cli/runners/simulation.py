@@ -1,8 +1,8 @@
 """Runner of ``simulation`` studies: per case an initial state -> integrate -> time history.
 
 A case's start is its explicit ``state`` or an equilibrium (Newton,
-:func:`krit_cli.numerics.newton.newton_equilibrium`) plus a ``perturbation``; the run is
-:func:`krit_cli.numerics.integrate.integrate` sampled at the study's output grid. A case
+:func:`krit_cli.numerics.core.newton.newton_equilibrium`) plus a ``perturbation``; the run is
+:func:`krit_cli.numerics.trajectories.integrate.integrate` sampled at the study's output grid. A case
 that stops early (diverged, step too small, too many steps) or whose equilibrium is not
 found is kept with its samples so far and listed in ``failures``. No file I/O.
 """
@@ -23,7 +23,7 @@ NO_EQUILIBRIUM = "NO_EQUILIBRIUM"
 
 def status_name(code: int) -> str:
     """Short name of an integrator status code (``T_END``, ``DIVERGED``, ...)."""
-    from ..numerics import integrate as it
+    from ..numerics.trajectories import integrate as it
 
     names = {it.T_END: "T_END", it.ENTERED: "ENTERED", it.DIVERGED: "DIVERGED", it.STEP_TOO_SMALL: "STEP_TOO_SMALL",
              it.MAX_STEPS: "MAX_STEPS", it.EVENT: "EVENT", it.NONFINITE: "NONFINITE"}
@@ -81,7 +81,7 @@ def initial_state(case, model, p, newton_tol: float):
     """
     if case.state is not None:
         return model.state_vector(case.state), None, float("nan"), ""
-    from ..numerics.newton import newton_equilibrium
+    from ..numerics.core.newton import newton_equilibrium
 
     guess = model.state_vector(case.from_equilibrium)
     nr = newton_equilibrium(model.funcs, guess, p, tol=newton_tol, max_iter=50)
@@ -98,7 +98,7 @@ def initial_state(case, model, p, newton_tol: float):
 @register_runner("simulation")
 def run(loaded, progress: Progress = no_progress) -> SimulationResult:
     """Integrate every case of a simulation study (see module docstring)."""
-    from ..numerics.integrate import integrate
+    from ..numerics.trajectories.integrate import integrate
 
     study, model = loaded.study, loaded.model
     result = SimulationResult(study, model)

@@ -10,7 +10,7 @@ Output contract (what a model provides in ``Model.extras["outputs"]``; read by
      "inputs":   (Quantity(...), ...)}         # optional: the input vector u (default: the states, u = x)
 
 or the short tuple ``(names, units, function)`` (inputs = states). The built-in fighter models
-declare their aerodynamic coefficients this way (:mod:`krit_cli.models.aircraft`: eq. 2.5 at
+declare their aerodynamic coefficients this way (:mod:`krit_cli.models.aircraft.fighter`: eq. 2.5 at
 beta' = 0; inputs alpha, beta, pw_hat = p_w b/2V, q_hat = q cbar/2V, rw_hat = r_w b/2V and, for
 the 13-state ``fighter``, the actuator positions). A model without outputs sweeps its
 right-hand side components ``f_<state>`` (u = x).
@@ -29,8 +29,8 @@ import numpy as np
 from numba import njit, types
 
 from ..models.base import ModelOutputs, Quantity, model_outputs, to_interface, to_internal  # noqa: F401
-from ..numerics.derivatives import FD_STEP
-from ..numerics.signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
+from ..numerics.core.derivatives import FD_STEP
+from ..numerics.core.signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
 from . import Progress, StudyResult, no_progress, register_runner
 
 INPUT, PARAMETER = 0, 1

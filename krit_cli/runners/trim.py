@@ -1,4 +1,4 @@
-"""Runner of ``trim`` studies: one :func:`krit_cli.numerics.trim.trim_flight` per demand row.
+"""Runner of ``trim`` studies: one :func:`krit_cli.models.aircraft.trim.trim_flight` per demand row.
 
 Each row is solved from the study's guess, or (``trim.chain``) from the previous row's trim
 when that converged, so a table of speeds follows one trim branch. A row with no trim keeps its
@@ -67,8 +67,8 @@ def _demand_text(demand: dict) -> str:
 @register_runner("trim")
 def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
     """Trim every row of the study's demand table (see module docstring)."""
-    from ..numerics.stability import classify
-    from ..numerics.trim import trim_flight
+    from ..numerics.core.stability import classify
+    from ..models.aircraft.trim import trim_flight
 
     study, model = loaded.study, loaded.model
     d, t = study.demand, study.trim

@@ -6,7 +6,7 @@ conditions; every node is integrated until it enters a guaranteed neighbourhood 
 attractor (Lyapunov ellipsoid of a stable equilibrium, disc on the secant plane of a stable
 closed orbit). The attractors are listed (equilibria by a guess, orbits by a state near the
 orbit and a period guess) or discovered (``attractors: auto``). Method:
-:mod:`krit_cli.numerics.basins`.
+:mod:`krit_cli.numerics.basins.domains`.
 """
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ class IntegrationSpec(Strict):
 
 
 class NeighbourhoodSpec(Strict):
-    """Sizes of the guaranteed neighbourhoods (see krit_cli.numerics.basins)."""
+    """Sizes of the guaranteed neighbourhoods (see krit_cli.numerics.basins.domains)."""
 
     safety: float = Field(0.5, gt=0.0, le=1.0, description="Lyapunov level = safety x sampled limit [-]")
     r_max: Optional[PositiveFloat] = Field(

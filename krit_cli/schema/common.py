@@ -113,7 +113,7 @@ class StudyBase(Strict):
         if self.model.name is not None:
             return get_model(self.model.name)
         if self.model.tabulated is not None:
-            from ..models.tabulated import load_tabulated_model
+            from ..models.aircraft.tabulated import load_tabulated_model
 
             data_dir = None if self.model.data_dir is None else Path(base_dir) / self.model.data_dir
             return load_tabulated_model(Path(base_dir) / self.model.tabulated, data_dir=data_dir)

@@ -291,8 +291,8 @@ class ContinuationStudy(StudyBase):
 
 
 def _grid_size_errors(counts) -> list[tuple[Loc, str]]:
-    """The search grid must fit the limits of :mod:`krit_cli.numerics.search`."""
-    from ..numerics.search import MAX_CELLS, MAX_VERTICES
+    """The search grid must fit the limits of :mod:`krit_cli.numerics.equilibria.search`."""
+    from ..numerics.equilibria.search import MAX_CELLS, MAX_VERTICES
 
     total, vertices = 1, 1
     for c in counts:

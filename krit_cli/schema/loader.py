@@ -340,7 +340,7 @@ def _resolve_model(study, path: Path, source: SourceMap):
     from ..models.user import UserModelError
 
     if study.model.tabulated is not None:
-        from ..models.tabulated import TabulatedModelError
+        from ..models.aircraft.tabulated import TabulatedModelError
     else:
         TabulatedModelError = _NeverRaised
 

@@ -5,7 +5,7 @@ The demand gives the speed (or alpha, for a spin), altitude, flight-path angle a
 rotation about the vertical (level turn rate, or a spin's coning rate); each may be a list, and
 the lists are taken row by row (scalars apply to every row). The unknowns (``free``) are solved
 so that every state derivative vanishes (Stevens & Lewis, *Aircraft Control and Simulation*,
-sec. 3.6; :func:`krit_cli.numerics.trim.trim_flight`). A demand with no trim is reported as such.
+sec. 3.6; :func:`krit_cli.models.aircraft.trim.trim_flight`). A demand with no trim is reported as such.
 """
 
 from __future__ import annotations

@@ -11,8 +11,8 @@ M = Phi_{K-1} ... Phi_0 and its eigenvalues are the Floquet multipliers.
 import numpy as np
 from numba import njit, types
 
-from .derivatives import jacobian
-from .signatures import F64_1D, F64_2D, JAC_TYPE, RHS_TYPE
+from ..core.derivatives import jacobian
+from ..core.signatures import F64_1D, F64_2D, JAC_TYPE, RHS_TYPE
 
 
 @njit(cache=True)

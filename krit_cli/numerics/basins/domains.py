@@ -50,10 +50,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, types
 
-from . import integrate as _it
-from .newton import newton_equilibrium
-from .signatures import F64_1D, F64_2D, RHS_TYPE
-from .stability import classify
+from ..trajectories import integrate as _it
+from ..core.newton import newton_equilibrium
+from ..core.signatures import F64_1D, F64_2D, RHS_TYPE
+from ..core.stability import classify
 
 UNRESOLVED = -1
 DIVERGED = -2
@@ -341,7 +341,7 @@ def lyapunov_ellipsoid(funcs, xe, p, *, r_max: float, Q=None, safety: float = DE
 
 
 def _jacobian(funcs, x, p) -> np.ndarray:
-    from .derivatives import jacobian_entry
+    from ..core.derivatives import jacobian_entry
 
     n = x.shape[0]
     J = np.empty((n, n))

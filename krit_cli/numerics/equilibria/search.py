@@ -42,10 +42,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, types
 
-from .derivatives import jacobian
-from .linalg import inf_norm, lu_factor, lu_solve
-from .signatures import C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
-from .stability import default_stability_tol, stability_class
+from ..core.derivatives import jacobian
+from ..core.linalg import inf_norm, lu_factor, lu_solve
+from ..core.signatures import C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
+from ..core.stability import default_stability_tol, stability_class
 
 MAX_CELLS = 2_000_000
 MAX_VERTICES = 4_000_000

@@ -27,8 +27,8 @@ from enum import IntEnum
 import numpy as np
 from numba import njit, types
 
-from .derivatives import FD_STEP
-from .signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
+from ...numerics.core.derivatives import FD_STEP
+from ...numerics.core.signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
 
 KIN_RATES = 1  # impose p, q, r from the rotation rate
 KIN_GAMMA = 2  # add the flight-path-angle equation

@@ -34,9 +34,9 @@ from importlib import resources
 import yaml
 from numba import njit, types
 
-from ..numerics.signatures import F64_1D, RHS_SIG
-from . import register_model
-from .base import Model, Quantity, to_internal
+from ...numerics.core.signatures import F64_1D, RHS_SIG
+from .. import register_model
+from ..base import Model, Quantity, to_internal
 from .rigid_body import body_rate_derivatives
 
 _DEG = math.pi / 180.0

@@ -1,6 +1,6 @@
 """Two-parameter continuation of fold (LP) and Hopf curves of equilibria.
 
-Python API over the numba kernels of :mod:`krit_cli.numerics.curves_core` (defining systems,
+Python API over the numba kernels of :mod:`krit_cli.numerics.curves.kernels` (defining systems,
 derivatives, corrector and codimension-2 tests are documented there; Govaerts, *Numerical
 Methods for Bifurcations of Dynamical Equilibria*, SIAM 2000; Kuznetsov, *Elements of Applied
 Bifurcation Theory*, 3rd ed., ch. 8 and 10).
@@ -26,8 +26,8 @@ from enum import IntEnum
 
 import numpy as np
 
-from . import curves_core as _cc
-from .results import BranchStatus
+from . import kernels as _cc
+from ..core.results import BranchStatus
 
 
 class CurveSpecialKind(IntEnum):

@@ -51,10 +51,10 @@ both end values is a pole and is dropped):
 import numpy as np
 from numba import njit, types
 
-from .bifurcation import bilinear, lyapunov_coefficient
-from .derivatives import FD_STEP, jacobian, param_derivative
-from .linalg import inf_norm, lu_factor, lu_solve
-from .signatures import C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
+from ..equilibria.detect import bilinear, lyapunov_coefficient
+from ..core.derivatives import FD_STEP, jacobian, param_derivative
+from ..core.linalg import inf_norm, lu_factor, lu_solve
+from ..core.signatures import C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
 
 I64_2D = types.int64[:, ::1]
 

@@ -1,6 +1,6 @@
 """Local stability class of an equilibrium from the eigenvalues of its Jacobian.
 
-Codes are those of :class:`krit_cli.numerics.results.Stability`:
+Codes are those of :class:`krit_cli.numerics.core.results.Stability`:
 STABLE (0) no eigenvalue with Re > tol; APERIODIC (1) a real eigenvalue with Re > tol;
 OSCILLATORY (2) a complex pair with Re > tol; MIXED (3) both.
 

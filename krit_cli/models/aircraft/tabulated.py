@@ -36,9 +36,9 @@ from numba import carray, cfunc, njit, types
 from numba.extending import intrinsic
 from pydantic import ValidationError
 
-from ..numerics.signatures import F64_1D, RHS_SIG
-from ..numerics.tables import HEADER, METHODS, F64_1D_RO, I64_1D_RO, TablePack, table_eval
-from .base import Model, Quantity
+from ...numerics.core.signatures import F64_1D, RHS_SIG
+from .tables import HEADER, METHODS, F64_1D_RO, I64_1D_RO, TablePack, table_eval
+from ..base import Model, Quantity
 from .rigid_body import body_rate_derivatives
 from .tabulated_schema import (
     STATE_VARIABLES,
@@ -409,7 +409,7 @@ class TabulatedData:
 
     def table(self, name: str, *inputs) -> tuple:
         """(value, d/dinput0, d/dinput1, d/dinput2) of table ``name`` at the inputs (in the table's axis units)."""
-        from ..numerics.tables import table_eval_grad_entry
+        from .tables import table_eval_grad_entry
 
         hdr = int(self.idata[I_TABBASE]) + HEADER * self.table_ids[name]
         q = [float(v) for v in inputs] + [0.0] * (3 - len(inputs))
@@ -504,7 +504,7 @@ def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="
     """Pack ``desc`` (tables read from ``data_dir``) into a Model (see module docstring).
 
     ``rhs_mode`` (default env KRIT_TABULATED_RHS, else 'auto'): 'generated' compiles straight-line code
-    for this description, cached on disk by content hash (models/tabulated_codegen.py); 'interpreted'
+    for this description, cached on disk by content hash (models/aircraft/tabulated_codegen.py); 'interpreted'
     uses the generic cached kernel through a per-process wrapper (no files written); 'auto' generates
     code for descriptions with at most MAX_GENERATED_LOOKUPS table look-ups.
     """

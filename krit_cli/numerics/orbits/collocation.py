@@ -37,9 +37,9 @@ import math
 import numpy as np
 from numba import njit, types
 
-from .derivatives import FD_STEP, jacobian
+from ..core.derivatives import FD_STEP, jacobian
 from .floquet import multipliers_of, ns_test, pd_test, trivial_index
-from .signatures import C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
+from ..core.signatures import C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
 
 F64_3D = types.float64[:, :, ::1]
 

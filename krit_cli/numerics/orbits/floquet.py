@@ -19,7 +19,7 @@ ALGORITHMS.md):
 import numpy as np
 from numba import njit
 
-from .signatures import C128_1D, F64_2D
+from ..core.signatures import C128_1D, F64_2D
 from numba import types
 
 #: |Im mu| below this (relative to 1 + |mu|) counts as a real multiplier.

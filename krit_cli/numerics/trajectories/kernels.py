@@ -1,4 +1,4 @@
-"""Numba kernels of the trajectory integrator (see :mod:`krit_cli.numerics.integrate`).
+"""Numba kernels of the trajectory integrator (see :mod:`krit_cli.numerics.trajectories.integrate`).
 
 * ``dopri5``: explicit Dormand-Prince 5(4), FSAL, with the 4th-order continuous
   extension (Hairer, Norsett & Wanner, *Solving ODEs I*, 2nd ed., sec. II.4-II.6,
@@ -19,9 +19,9 @@ ends, secant-plane discs checked at located crossings), divergence and limits.
 import numpy as np
 from numba import njit, prange, types
 
-from .derivatives import fd_jacobian_forward
-from .linalg import lu_factor, lu_solve
-from .signatures import F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
+from ..core.derivatives import fd_jacobian_forward
+from ..core.linalg import lu_factor, lu_solve
+from ..core.signatures import F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
 
 F64_3D = types.float64[:, :, ::1]
 

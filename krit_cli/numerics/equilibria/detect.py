@@ -4,7 +4,7 @@ All in numba (cached). Notation: H(u) = F(x, p with p[k] = lambda), u = (x, lamb
 DH = [A | F_lambda], A = dF/dx.
 
 * Hopf test from the eigenvalues l_1..l_n of A (their stability class is
-  :func:`krit_cli.numerics.stability.stability_class`, one rule for every solver). The Hopf test is
+  :func:`krit_cli.numerics.core.stability.stability_class`, one rule for every solver). The Hopf test is
   ``sign(prod_{i<j} (l_i + l_j)) * min_{i<j} |l_i + l_j|`` (the eigenvalue form of the
   bialternate-product determinant det(2A (.) I), Govaerts 2000, sec. 4.4.2, rescaled so it
   neither overflows nor underflows; continuous, same zeros). A zero with the critical pair
@@ -35,9 +35,9 @@ DH = [A | F_lambda], A = dF/dx.
 import numpy as np
 from numba import njit, types
 
-from .derivatives import FD_STEP, directional_step, jacobian
-from .linalg import inf_norm, lu_factor, lu_solve
-from .signatures import C128_1D, F64_1D, JAC_TYPE, RHS_TYPE
+from ..core.derivatives import FD_STEP, directional_step, jacobian
+from ..core.linalg import inf_norm, lu_factor, lu_solve
+from ..core.signatures import C128_1D, F64_1D, JAC_TYPE, RHS_TYPE
 
 _EPS = np.finfo(np.float64).eps
 H2_STEP = _EPS ** (1.0 / 6.0)

@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, types
 
-from .derivatives import FD_STEP, jacobian, param_derivative
-from .linalg import lu_factor, lu_solve
-from .signatures import F64_1D, F64_2D, JAC_TYPE, RHS_TYPE
+from ..core.derivatives import FD_STEP, jacobian, param_derivative
+from ..core.linalg import lu_factor, lu_solve
+from ..core.signatures import F64_1D, F64_2D, JAC_TYPE, RHS_TYPE
 
 
 @njit(types.void(RHS_TYPE, F64_2D, F64_1D, types.int64, F64_2D), cache=True)

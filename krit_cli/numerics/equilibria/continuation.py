@@ -32,18 +32,18 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, types
 
-from .bifurcation import (
+from .detect import (
     extended_newton,
     first_lyapunov,
     hopf_test,
     param_column,
 )
-from .derivatives import jacobian
-from .linalg import eigvals_real, inf_norm, lu_det, lu_factor, lu_solve
-from .newton import newton_core
-from .results import Branch, BranchStatus, ContinuationSettings, SpecialKind, SpecialPoint
-from .signatures import C128_1D, C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
-from .stability import default_stability_tol, stability_class
+from ..core.derivatives import jacobian
+from ..core.linalg import eigvals_real, inf_norm, lu_det, lu_factor, lu_solve
+from ..core.newton import newton_core
+from ..core.results import Branch, BranchStatus, ContinuationSettings, SpecialKind, SpecialPoint
+from ..core.signatures import C128_1D, C128_2D, F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
+from ..core.stability import default_stability_tol, stability_class
 
 I64_2D = types.int64[:, ::1]
 
@@ -762,7 +762,7 @@ _KIND = {1: SpecialKind.LP, 2: SpecialKind.BP, 3: SpecialKind.HB, 4: SpecialKind
 
 
 def _fx(funcs, x, p):
-    from .derivatives import jacobian_entry
+    from ..core.derivatives import jacobian_entry
 
     n = len(x)
     J = np.empty((n, n))

@@ -14,7 +14,7 @@ from enum import IntEnum
 import numpy as np
 
 from . import collocation as col
-from .derivatives import jacobian_entry
+from ..core.derivatives import jacobian_entry
 from .floquet import floquet_entry
 from .shooting import flow_samples, shoot_kernel, variational_samples
 

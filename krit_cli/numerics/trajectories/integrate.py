@@ -1,13 +1,13 @@
 """Trajectory integration: single runs with time histories and events, and ensembles.
 
-Methods (kernels in :mod:`krit_cli.numerics.integrate_kernels`):
+Methods (kernels in :mod:`krit_cli.numerics.trajectories.kernels`):
 
 * ``"dopri5"``: Dormand-Prince 5(4), FSAL, order-4 dense output, PI step control
   (Hairer, Norsett & Wanner I, sec. II.4-II.6). 6 rhs calls per step.
 * ``"rosenbrock"`` (alias ``"rodas4"``): RODAS4, L-stable stiffly accurate Rosenbrock
   method of order 4 with an order-3 embedded estimate (Hairer & Wanner II, sec. IV.7),
   Jacobian once per step: the model's analytic one, or forward differences from f(x)
-  (:func:`krit_cli.numerics.derivatives.fd_jacobian_forward`, n rhs calls), cubic Hermite
+  (:func:`krit_cli.numerics.core.derivatives.fd_jacobian_forward`, n rhs calls), cubic Hermite
   dense output (order 3).
   6 rhs calls per step plus the Jacobian and one LU of n x n.
 
@@ -27,8 +27,8 @@ from typing import Sequence
 import numba
 import numpy as np
 
-from . import integrate_kernels as _k
-from .integrate_kernels import (
+from . import kernels as _k
+from .kernels import (
     DIVERGED,
     ENTERED,
     EVENT,

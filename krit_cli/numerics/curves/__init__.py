@@ -1,0 +1,15 @@
+"""Codimension-2 curves in two parameters: folds and Hopf points of equilibria continued by
+minimally augmented systems, with CP / BT / ZH / GH / HH points on them."""
+
+from .._lazy import lazy_exports
+
+_EXPORTS = {
+    "CurveSettings": ".continuation",
+    "Curve": ".continuation",
+    "CurveSpecialPoint": ".continuation",
+    "CurveSpecialKind": ".continuation",
+    "continue_fold_curve": ".continuation",
+    "continue_hopf_curve": ".continuation",
+}
+__all__ = list(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
