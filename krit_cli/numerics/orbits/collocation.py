@@ -62,13 +62,14 @@ SP_BPC = 4
 S_DS, S_DS_MIN, S_DS_MAX, S_TOL, S_MAXIT, S_MAXP, S_PMIN, S_PMAX = 0, 1, 2, 3, 4, 5, 6, 7
 S_TMAX, S_ADAPT, S_FLQ_TOL, S_DET_LPC, S_DET_PD, S_DET_NS, S_DET_BPC = 8, 9, 10, 11, 12, 13, 14
 S_GROWTH, S_AMP_MIN, S_LOC_TOL, S_LOC_MAXIT, S_HOM_WIN, S_PWEIGHT, S_FAST_IT = 15, 16, 17, 18, 19, 20, 21
-S_CHORD, S_LAG, S_CHORD_TARGET, S_RETRY, S_FACT_COST, S_QUAD = 22, 23, 24, 25, 26, 27
-N_SETTINGS = 28
+S_CHORD, S_LAG, S_CHORD_TARGET, S_RETRY, S_FACT_COST, S_QUAD, S_JUMP = 22, 23, 24, 25, 26, 27, 28
+N_SETTINGS = 29
 
 # --- layout of the integer info vector ---------------------------------------------------
 I_NPTS, I_STATUS, I_NSP, I_NFAIL, I_NUNLAB, I_NADAPT, I_HOMKIND, I_NEWTON_START = 0, 1, 2, 3, 4, 5, 6, 7
 I_NFACT, I_NCHORD = 8, 9  # Jacobian factorizations and chord iterations over the whole run
-N_INFO = 10
+I_NJUMP = 10  # corrected orbits refused as jumps (farther than S_JUMP * ds from the previous one)
+N_INFO = 11
 
 FWD_STEP = math.sqrt(np.finfo(np.float64).eps)  # forward-difference step of df/dp in continuation steps
 NRHS = 2  # right-hand sides in every solve: Newton update and tangent
@@ -1393,6 +1394,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     quad_pred = sett[S_QUAD] > 0.0
     fact_cost = sett[S_FACT_COST] if sett[S_FACT_COST] > 0.0 else 4.0 + 0.3 * n
     chord_target = sett[S_CHORD_TARGET]
+    jump_ratio = sett[S_JUMP]
     max_sp = sp_kind.shape[0]
 
     ws = alloc_workspace(N, m, n)
@@ -1455,6 +1457,7 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
     have_b = False  # a previous point for the quadratic predictor
     ds_b = 1.0
     Ub = np.empty_like(U)
+    Ud = np.empty_like(U)
     Tb = 0.0
     pb = 0.0
     Ulo = np.empty_like(U)
@@ -1580,6 +1583,18 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
                                                     tpa, ds, pw, L, D, w, ws, tol, maxit, tUn, tTpn, 0.0, False,
                                                     chord_target, fact_cost)
             have_fact = iters >= 0 and Tp[0] > 0.0  # ws holds the factorization of the last Newton iteration
+            if iters >= 0 and Tp[0] > 0.0 and jump_ratio > 0.0:
+                # the corrected orbit lies on the hyperplane <u - u_a, t_a> = ds, at distance
+                # ds (1 + O(kappa ds)^2) from u_a on a smooth family: much farther means the
+                # corrector converged onto another part of the family (a jump): refuse it
+                for r in range(Nm1):
+                    for a in range(n):
+                        Ud[r, a] = U[r, a] - Ua[r, a]
+                dist = math.sqrt(_l2dot(mesh, Ud, Ud, L, w, m) + pw * (p[kpar] - pa[kpar]) ** 2)
+                if dist > jump_ratio * ds:
+                    info[I_NJUMP] += 1
+                    iters = -1
+                    have_fact = False
             if iters >= 0 and Tp[0] > 0.0:
                 break
             info[I_NFAIL] += 1

@@ -73,6 +73,7 @@ class OrbitSettings:
     factorization_cost: float = 0.0  # in chord iterations, for the refactorization decision (0: 4 + 0.3 n)
     quadratic_predictor: bool = True  # predictor through the previous orbit too (else the tangent only)
     retry_plain: bool = False  # after a failed chord corrector, retry the same step with plain Newton before halving
+    max_step_ratio: float = 2.0  # refuse a corrected orbit farther than this times ds from the previous one (0: off)
     amplitude_min: float = 1e-7  # stop ("shrank to an equilibrium") below this max-min
     locate_tol: float = 1e-7  # relative, on the arclength position of a special point
     locate_max_iter: int = 40
@@ -110,6 +111,7 @@ class OrbitSettings:
         s[col.S_RETRY] = float(self.retry_plain)
         s[col.S_FACT_COST] = self.factorization_cost
         s[col.S_QUAD] = float(self.quadratic_predictor)
+        s[col.S_JUMP] = self.max_step_ratio
         return s
 
 
@@ -583,6 +585,11 @@ def continue_orbits(funcs, start: OrbitStart, p=None, param_index=None, settings
         msg = _STATUS_TEXT[status]
         if orbits:
             msg += f" at param {orbits[-1].param:.8g}, period {orbits[-1].period:.6g}"
+    njump = int(info[col.I_NJUMP])
+    if njump:
+        msg += (f"; {njump} step(s) refused and retried with a smaller step because the corrected orbit lay more "
+                f"than max_step_ratio = {st.max_step_ratio:g} times the step from the previous one (a jump to "
+                "another part of the family)")
     nunlab = int(info[col.I_NUNLAB])
     if nunlab:
         msg += (f"; {nunlab} crossing(s) of test functions not labelled because the trivial multiplier error exceeded "
