@@ -258,8 +258,7 @@ def _try_step(funcs, wfun, pt, idx, st, k, path, step):
             reason = "armijo"
     if not reason:
         if new.growth > 0:
-            path.warnings.append(f"step {step + 1}: oscillatory instability crossed (growth rate {new.growth:.4g}"
-                                 f" <= allowed {st.oscillatory_growth:g})")
+            _note_oscillatory(path, step + 1, new.growth, st.oscillatory_growth)
         _record(path, step + 1, "descent", new, idx, res)
         return new, "accepted"
     if reason in ("newton", "det", "aperiodic"):
@@ -269,6 +268,19 @@ def _try_step(funcs, wfun, pt, idx, st, k, path, step):
                              f"{st.oscillatory_growth:g}: dynamic jump with the controls frozen")
         return _jump(funcs, wfun, pt.x, p_new, idx, st, path, step, "oscillatory instability")
     return None, reason
+
+
+def _note_oscillatory(path, step, growth, allowed):
+    """One warning per run of consecutive oscillatory-unstable steps (first, last step, largest growth)."""
+    last = path.warnings[-1] if path.warnings else ""
+    tag = "oscillatory instability crossed"
+    if tag in last and path.points and path.points[-1].step == step - 1 and path.points[-1].stability == 2:
+        first = int(last.split()[1].split("-")[0])
+        old = float(last.rsplit("growth rate ", 1)[1].split()[0])
+        path.warnings[-1] = (f"steps {first}-{step}: {tag} (largest growth rate {max(old, growth):.4g} 1/s <= "
+                             f"allowed {allowed:g})")
+    else:
+        path.warnings.append(f"steps {step}-{step}: {tag} (largest growth rate {growth:.4g} 1/s <= allowed {allowed:g})")
 
 
 def _fold_and_jump(funcs, wfun, pt, idx, st, d, size, path, step, reason):
