@@ -1,0 +1,106 @@
+"""Files of an ``interconnection`` study: laws.csv (one row per law point: the continued
+demand, every state and unknown control, stability, the largest real part of an eigenvalue of
+df/dx, and the special label LP / LIM:<control>:<min|max> / LOSS / GAIN of stability on the special points),
+laws.<fmt> (each unknown against the continued demand: solid where the demanded equilibrium is
+stable, dashed where not; LP and LIM marked) and manifest.json. Interface units (deg, deg/s)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..models.base import to_interface
+from ..numerics.core.results import Stability
+from . import register_report
+from .common import ReportFiles
+from .common import manifest as manifest_frame
+from .plotting import new_figure, render
+
+
+def _num(v) -> str:
+    v = float(v)
+    return "" if np.isnan(v) else f"{v:.15g}"
+
+
+def _value(model, name, pt):
+    if name in model.state_names:
+        i = model.state_index(name)
+        return float(to_interface(pt.x[i], model.states[i].unit))
+    k = model.param_index(name)
+    return float(to_interface(pt.p[k], model.parameters[k].unit))
+
+
+def _label(model, name):
+    if name in model.state_names:
+        return model.states[model.state_index(name)].label()
+    return model.parameters[model.param_index(name)].label()
+
+
+def _stab(code):
+    return Stability(code).label if 0 <= code <= 3 else "unknown"
+
+
+def laws_table(result):
+    model, study = result.model, result.study
+    names = model.state_names + [u for u in study.unknowns if u not in model.state_names]
+    header = ["point", "special"] + [_label(model, k) for k in names] + ["stability", "max Re(lambda) [1/s]"]
+    rows = []
+    seq = [(pt, "") for pt in result.points] + [(s, s.label) for s in result.specials]
+    for i, (pt, lab) in enumerate(seq):
+        rows.append([i + 1, lab] + [_num(_value(model, k, pt)) for k in names]
+                    + [_stab(pt.stability), _num(np.max(pt.eigenvalues.real))])
+    return header, rows
+
+
+def laws_figure(result) -> dict[str, bytes]:
+    model, study = result.model, result.study
+    names = study.plot.quantities or list(study.unknowns)
+    fig = new_figure(6.5, 1.6 * len(names) + 1.2, study.output.dpi)
+    axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+    d = np.array([_value(model, result.continued, pt) for pt in result.points])
+    stable = np.array([pt.stability == 0 for pt in result.points])
+    for ax, name in zip(axes, names):
+        y = np.array([_value(model, name, pt) for pt in result.points])
+        ys = np.where(stable, y, np.nan)
+        yu = np.where(~stable | np.r_[~stable[1:], False] | np.r_[False, ~stable[:-1]], y, np.nan)
+        ax.plot(d, ys, "-", color="black", linewidth=1.1, label="stable")
+        ax.plot(d, yu, "--", color="black", linewidth=0.9, label="unstable")
+        for s in result.specials:
+            mk, lab = {"LP": (dict(marker="o", color="red"), "LP (fold)"),
+                       "LOSS": (dict(marker="v", color="tab:orange"), "stability lost"),
+                       "GAIN": (dict(marker="^", color="tab:green"), "stability regained")}.get(
+                s.label, (dict(marker="s", color="tab:blue"), "LIM"))
+            ax.plot([_value(model, result.continued, s)], [_value(model, name, s)], linestyle="none", markersize=5,
+                    label=lab, **mk)
+        if name in study.limits:
+            for v in study.limits[name]:
+                ax.axhline(v, color="tab:blue", linewidth=0.6, linestyle=":")
+        ax.set_ylabel(_label(model, name), fontsize=8)
+        ax.grid(True, linewidth=0.3, alpha=0.5)
+    axes[-1].set_xlabel(_label(model, result.continued) + " (demand)")
+    handles = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    axes[0].legend(list(handles.values()), list(handles.keys()), fontsize=7, loc="best", framealpha=0.85)
+    fig.suptitle(study.plot.title or study.name, fontsize=10)
+    fig.tight_layout()
+    return render(fig, study.output.formats, study.output.dpi)
+
+
+def manifest(result, meta, files):
+    model = result.model
+    sp = [{"label": s.label, result.continued: _value(model, result.continued, s),
+           "stability": _stab(s.stability)} for s in result.specials]
+    return manifest_frame(result, model, result.p0, meta, files, continued=result.continued, status=result.status,
+                          points=len(result.points), specials=sp)
+
+
+@register_report("interconnection")
+def write(result, out_dir, meta: dict | None = None) -> list[str]:
+    out = ReportFiles(out_dir, meta)
+    out.table("laws.csv", *laws_table(result))
+    out.lap("tables")
+    if len(result.points) >= 2:
+        out.figure("laws", laws_figure(result))
+    out.lap("figures")
+    return out.finish(lambda meta, files: manifest(result, meta, files))
