@@ -37,7 +37,7 @@ from ..core.newton import newton_entry
 from ..core.stability import default_stability_tol, stability_class
 from .fold import locate_fold
 from .jump import JumpResult, JumpSettings, jump_to_equilibrium
-from .kernels import point_entry
+from .kernels import RUN_BUDGET, RUN_END, RUN_OSC, RUN_STALLED, _classify, descent_entry, point_entry
 
 ENDS_OK = ("minimum", "level", "rotation", "bound", "budget")
 
@@ -157,26 +157,44 @@ def _newton(funcs, x, p, st):
     return x, bool(conv), float(res), int(it)
 
 
-def _end_reached(pt, g_proj, st, w0, idx) -> str:
-    if pt.W <= st.w_level:
-        return "level"
-    if st.rotation_rate >= 0 and st.rotation_index is not None:
-        if float(np.sqrt(np.sum(pt.x[st.rotation_index] ** 2))) <= st.rotation_rate:
-            return "rotation"
-    if st.stop_at_bound:
-        u = pt.p[idx]
-        if np.any(u <= st.lower) or np.any(u >= st.upper):
-            return "bound"
-    if float(np.max(np.abs(st.rates * g_proj), initial=0.0)) <= st.gradient_tol * max(abs(w0), 1e-300):
-        return "minimum"
-    return ""
+END_NAMES = {1: "level", 2: "rotation", 3: "bound", 4: "minimum"}
+REASONS = {1: "newton", 2: "det", 3: "aperiodic", 4: "oscillatory", 5: "armijo"}
+
+
+def _vectors(st, w0, k):
+    rot = st.rotation_index if st.rotation_index is not None else np.array([-1, -1, -1])
+    fset = np.array([k, st.grow, st.shrink, st.newton_tol, st.gradient_tol * max(abs(w0), 1e-300), st.w_level,
+                     st.rotation_rate if st.rotation_index is not None else -1.0, st.oscillatory_growth,
+                     st.oscillatory_jump_step, st.min_step], dtype=np.float64)
+    iset = np.array([0, st.max_corrector, st.max_rejections, int(st.stop_at_bound), *rot], dtype=np.int64)
+    return fset, iset
+
+
+def _run_kernel(funcs, wfun, x, p, idx, st, fset, iset, n_max):
+    """Up to n_max accepted steps in one numba call (:func:`kernels.descent_core`)."""
+    n, m = x.size, idx.size
+    N = max(n_max, 1)
+    out = (np.empty((N, n)), np.empty((N, m)), np.empty(N), np.empty((N, m)), np.empty((N, n), dtype=np.complex128),
+           np.empty(N))
+    info = np.zeros(4)
+    d_out = np.zeros(m)
+    iset[0] = n_max
+    rhs, jac, has_jac = funcs
+    code, n_acc, k = descent_entry(rhs, jac, has_jac, wfun, x, p, idx, st.rates, st.lower, st.upper, fset, iset,
+                                   *out, info, d_out)
+    return code, n_acc, k, out, info, d_out
 
 
 def descend(funcs, wfun, x0, p0, idx, st: DescentSettings, progress: Callable | None = None) -> RecoveryPath:
-    """The recovery path from the equilibrium near (x0, p0), moving the parameters ``idx``."""
+    """The recovery path from the equilibrium near (x0, p0), moving the parameters ``idx``.
+
+    Runs of accepted steps are computed in numba (:func:`kernels.descent_core`); Python handles
+    the start, the fold location, the jumps and the bookkeeping.
+    """
     import time
 
     idx = np.asarray(idx, dtype=np.int64)
+    st.rates, st.lower, st.upper = (np.ascontiguousarray(v, dtype=np.float64) for v in (st.rates, st.lower, st.upper))
     path = RecoveryPath()
     p = np.ascontiguousarray(p0, dtype=np.float64).copy()
     x, conv, res, _ = _newton(funcs, np.ascontiguousarray(x0, dtype=np.float64), p, st)
@@ -191,83 +209,70 @@ def descend(funcs, wfun, x0, p0, idx, st: DescentSettings, progress: Callable | 
     w0 = pt.W
     k = None
     step = 0
-    rejected = 0
+    misses = 0  # consecutive fold rejections without a fold found
+    x, p = pt.x.copy(), pt.p.copy()
     while True:
-        d, g_proj, _ = _direction(pt, idx, st, 1.0)
-        end = _end_reached(pt, g_proj, st, w0, idx)
-        if end:
-            path.end = end
-            break
-        if step >= st.max_steps:
-            path.end, path.message = "budget", f"step budget of {st.max_steps} reached"
-            break
-        if k is None:  # first step at the rate cap
-            k = 1.0 / max(float(np.max(np.abs(st.rates * g_proj))), 1e-300)
+        if k is None:  # first step (and the first after a jump) at the rate cap
+            _, g_proj, _ = _direction(pt, idx, st, 1.0)
+            k = 1.0 / max(float(np.max(np.abs(st.rates * g_proj), initial=0.0)), 1e-300)
+        fset, iset = _vectors(st, w0, k)
+        n_max = max(st.max_steps - step, 0)
         t0 = time.perf_counter()
-        new, outcome = _try_step(funcs, wfun, pt, idx, st, k, path, step)
-        path.step_seconds.append(time.perf_counter() - t0)
-        rejected = 0 if outcome == "accepted" or outcome.startswith("jumped") else rejected + 1
-        if outcome == "accepted":
-            step += 1
-            pt = new
-            k *= st.grow
-            if progress:
-                progress("descending", step, st.max_steps)
+        code, n_acc, k, out, info, d_out = _run_kernel(funcs, wfun, x, p, idx, st, fset, iset, min(n_max, 256))
+        dt = time.perf_counter() - t0
+        if n_acc:
+            path.step_seconds.extend([dt / n_acc] * n_acc)
+            misses = 0
+        for i in range(n_acc):
+            code_i, _, growth = _classify(out[4][i])
+            if growth > 0:
+                _note_oscillatory(path, step + i + 1, float(growth), st.oscillatory_growth)
+            path.points.append(PathPoint(step + i + 1, "descent", out[0][i].copy(), out[1][i].copy(), float(out[2][i]),
+                                         out[3][i].copy(), out[4][i].copy(), int(code_i), float(out[5][i]),
+                                         float(pt.det_sign)))
+        step += n_acc
+        if progress and n_acc:
+            progress("descending", step, st.max_steps)
+        if code == RUN_END:
+            path.end = END_NAMES[int(info[0])]
+            break
+        if code == RUN_BUDGET:
+            if step >= st.max_steps:
+                path.end, path.message = "budget", f"step budget of {st.max_steps} reached"
+                break
             continue
-        if outcome.startswith("jumped"):
+        pt = _Point(funcs, wfun, x.copy(), p.copy(), idx)
+        if code == RUN_STALLED:
+            path.end = "stalled"
+            path.message = (f"the descent stalled after step {step}: {int(info[1])} trial steps rejected in a row, "
+                            f"the last {info[2]:.3g} of the rate step (last rejection: {REASONS[int(info[0])]})")
+            break
+        if code == RUN_OSC:
+            p_new = p.copy()
+            p_new[idx] += d_out
+            path.warnings.append(f"step {step + 1}: oscillatory growth rate {info[3]:.4g} above the allowed "
+                                 f"{st.oscillatory_growth:g}: dynamic jump with the controls frozen")
+            new, outcome = _jump(funcs, wfun, pt.x, p_new, idx, st, path, step, "oscillatory instability")
+        else:  # RUN_FOLD
+            new, outcome = _fold_and_jump(funcs, wfun, pt, idx, st, d_out, float(info[2]), path, step,
+                                          REASONS[int(info[0])])
+        if outcome == "jumped":
             step = path.points[-1].step
-            pt = new
-            k = None
+            pt, k, misses = new, None, 0
+            x, p = pt.x.copy(), pt.p.copy()
             continue
         if outcome.startswith("failed"):
-            path.end = "jump failed"
-            path.message = outcome.split(":", 1)[1].strip()
+            path.end, path.message = "jump failed", outcome.split(":", 1)[1].strip()
             break
+        misses += 1  # no fold ahead: a smaller step
         k *= st.shrink
-        dn, _, size = _direction(pt, idx, st, k)
-        if size < st.min_step or rejected > st.max_rejections:
+        _, _, size = _direction(pt, idx, st, k)
+        if size < st.min_step or misses > st.max_rejections:
             path.end = "stalled"
-            path.message = (f"the descent stalled after step {step}: {rejected} trial steps rejected in a row, "
+            path.message = (f"the descent stalled after step {step}: {misses} trial steps rejected in a row, "
                             f"the last {size:.3g} of the rate step (last rejection: {outcome})")
             break
     return path
-
-
-def _try_step(funcs, wfun, pt, idx, st, k, path, step):
-    """One trial step: (new point, "accepted" | "jumped" | "failed: ..." | rejection reason)."""
-    d, g_proj, size = _direction(pt, idx, st, k)
-    p_new = pt.p.copy()
-    p_new[idx] += d
-    x_pred = pt.x + pt.Xd @ d
-    x_new, conv, res, it = _newton(funcs, x_pred, p_new, st)
-    reason = ""
-    if not conv:
-        reason = "newton"
-    elif np.max(np.abs(x_new - x_pred)) > max(0.5 * np.max(np.abs(x_pred - pt.x)), 1e3 * st.newton_tol):
-        reason = "newton"  # converged, but not to the continued equilibrium
-    new = None
-    if not reason:
-        new = _Point(funcs, wfun, x_new, p_new, idx)
-        if not new.ok or new.det_sign != pt.det_sign:
-            reason = "det"
-        elif new.n_real_unstable > pt.n_real_unstable:
-            reason = "aperiodic"
-        elif new.growth > st.oscillatory_growth:
-            reason = "oscillatory"
-        elif new.W > pt.W + 1e-4 * float(pt.g @ d):
-            reason = "armijo"
-    if not reason:
-        if new.growth > 0:
-            _note_oscillatory(path, step + 1, new.growth, st.oscillatory_growth)
-        _record(path, step + 1, "descent", new, idx, res)
-        return new, "accepted"
-    if reason in ("newton", "det", "aperiodic"):
-        return _fold_and_jump(funcs, wfun, pt, idx, st, d, size, path, step, reason)
-    if reason == "oscillatory" and size <= st.oscillatory_jump_step:
-        path.warnings.append(f"step {step + 1}: oscillatory growth rate {new.growth:.4g} above the allowed "
-                             f"{st.oscillatory_growth:g}: dynamic jump with the controls frozen")
-        return _jump(funcs, wfun, pt.x, p_new, idx, st, path, step, "oscillatory instability")
-    return None, reason
 
 
 def _note_oscillatory(path, step, growth, allowed):
