@@ -93,3 +93,44 @@ def test_bad_input_is_refused_with_its_location(cli, tmp_path, write_study, old,
     assert r.exit_code == 2, r.output
     line = path.read_text().splitlines().index(new) + 1
     assert message in r.output and f"{path}:{line}:" in r.output
+
+
+TURN_TRIM = """\
+kind: trim
+name: turn
+model: fighter_open
+parameters: {altitude: 3000.0, eta: 0.0}
+demand: {speed: 150.0, gamma: 0.0, turn_rate: 10.0}
+trim:
+  free: [alpha, theta, phi, phi_s, da, dr, thrust]
+  fixed: {eta: 0.0, beta: 0.0}
+  guess: {alpha: 8.0, theta: 5.0, phi: 40.0, phi_s: -5.0, thrust: 60000.0}
+"""
+
+
+def test_law_at_a_trimmed_demand_equals_the_trim(cli, tmp_path, write_study):
+    """A coordinated level turn trimmed by the trim kind (V = 150 m/s, 10 deg/s): its alpha, beta = 0
+    and p demanded with the thrust held at the trim's value, the interconnection law at that demand
+    (the first point of the continuation) has the trim's q, r, V, theta, phi and controls (1e-8)."""
+    r = cli("run", write_study(TURN_TRIM, "trim.yaml"), "--out", tmp_path / "trim")
+    assert r.exit_code == 0, r.output
+    t = _rows(tmp_path / "trim" / "trims.csv")[0]
+    v = {k.split(" [")[0]: float(x) for k, x in t.items() if k.split(" [")[0] in
+         ("alpha", "beta", "p", "q", "r", "V", "theta", "phi", "phi_s", "da", "dr", "thrust")}
+    text = f"""\
+kind: interconnection
+name: turn_law
+model: fighter_open
+parameters: {{altitude: 3000.0, eta: 0.0, thrust: {v['thrust']!r}}}
+demand: {{alpha: {v['alpha']!r}, beta: 0.0, p: [{v['p']!r}, {v['p'] - 2.0!r}]}}
+unknowns: [q, r, V, theta, phi, phi_s, da, dr]
+guess: {{q: 9.0, r: 3.0, V: 148.0, theta: 7.0, phi: 70.0, phi_s: -15.0, da: 0.0, dr: 0.0}}
+continuation: {{max_points: 20}}
+"""
+    r = cli("run", write_study(text, "law.yaml"), "--out", tmp_path / "law")
+    assert r.exit_code == 0, r.output
+    first = _rows(tmp_path / "law" / "laws.csv")[0]
+    law = {k.split(" [")[0]: float(x) for k, x in first.items() if k.split(" [")[0] in v}
+    for key in ("q", "r", "V", "theta", "phi", "phi_s", "da", "dr"):
+        assert abs(law[key] - v[key]) <= 1e-8 * max(1.0, abs(v[key])), (key, law[key], v[key])
+    assert abs(law["p"] - v["p"]) < 1e-12
