@@ -12,7 +12,7 @@ below ``check_path.tolerance``. No file I/O.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np

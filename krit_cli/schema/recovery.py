@@ -135,7 +135,7 @@ class RecoveryStudy(StudyBase):
         return energy_expression(model.state_names, model.param_names, self.objective.weights)
 
     def check(self, model) -> list[tuple[Loc, str]]:
-        from ..numerics.recovery.objective import ObjectiveError, compile_objective, expression_names
+        from ..numerics.recovery.objective import ObjectiveError, expression_names
 
         errors = super().check(model)
         states, params = model.state_names, model.param_names
