@@ -272,7 +272,7 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
         result.variant_params.append(p)
         for i, spec in enumerate(study.curves):
             progress(f"curve {ids[i]} ({v.name})", j * len(study.curves) + i, total)
-            where = loaded.source.where(("curves", i, "start"))
+            where = loaded.source.where(("curves", i, "start", "pick" if spec.start.line is not None else "point"))
             bc = BoundaryCurve(ids[i], spec.type, v.name, j, i)
             result.curves.append(bc)
             if spec.start.line is not None:
