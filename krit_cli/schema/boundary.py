@@ -62,7 +62,7 @@ class LineSpec(Strict):
 
 class PickSpec(Strict):
     type: Literal["fold", "hopf"] = Field(..., description="kind of the special point on the line")
-    order: PositiveInt = Field(1, description="1 = the first point of that kind along the line, 2 = the second, ...")
+    order: PositiveInt = Field(1, description="1 = the first point of that kind along the line, 2 = the second, ... [count]")
 
 
 class PointSpec(Strict):
