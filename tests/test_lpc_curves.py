@@ -1,0 +1,100 @@
+"""Fold-of-cycles (LPC) curves in two parameters (numerics/curves/cycles.py).
+
+Independent references:
+* the Bautin normal form in Cartesian form, r' = r (b1 + b2 r^2 - r^4), theta' = 1: cycles at
+  b1 + b2 r^2 - r^4 = 0, a fold of cycles where also b2 - 2 r^2 = 0, i.e. the LPC curve
+  b1 = -b2^2 / 4 (b2 > 0) with r^2 = b2 / 2 and period 2 pi, ending at the generalised Hopf
+  point (0, 0) where the amplitude goes to zero;
+* a perturbed Bautin form (a term 0.4 x^2 in x', no closed form): LPC points of the curve
+  against the LPC located by one-parameter orbit continuation in b1
+  (numerics.orbits.families, a different algorithm: test function on the family and
+  arclength location) at five fixed values of b2, on the same uniform mesh (NTST 20, NCOL 4).
+Tolerances: 1e-8 on parameters and periods.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numba import njit
+
+from krit_cli.numerics.core.derivatives import missing_jacobian
+from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
+from krit_cli.numerics.curves.cycles import LPCSettings, continue_lpc_curve, correct_lpc_point
+from krit_cli.numerics.orbits.families import OrbitSettings, OrbitSpecialKind, continue_orbits, orbit_from_hopf
+
+NTST, NCOL = 20, 4
+
+
+@njit(RHS_SIG, cache=True)
+def _bautin(x, p, out):
+    r2 = x[0] * x[0] + x[1] * x[1]
+    g = p[0] + p[1] * r2 - r2 * r2
+    out[0] = x[0] * g - x[1] + p[2] * x[0] * x[0]
+    out[1] = x[1] * g + x[0]
+
+
+F = ModelFunctions(_bautin, missing_jacobian, False)
+
+
+def one_parameter_lpc(b2, eps):
+    """The LPC of the orbit family born at the Hopf point b1 = 0 (subcritical for b2 > 0)."""
+    p = np.array([0.0, b2, eps])
+    st = orbit_from_hopf(F, np.zeros(2), 0.0, 1.0, np.array([1, -1j]) / np.sqrt(2), p, 0, amplitude=1e-2,
+                         ntst=NTST, ncol=NCOL)
+    s = OrbitSettings(ntst=NTST, ncol=NCOL, ds=0.02, ds_max=0.1, max_points=300, param_min=-2.0, param_max=0.5,
+                      adapt_every=0, locate_tol=1e-13, newton_tol=1e-11)
+    br = continue_orbits(F, st, p, 0, s)
+    lpc = [sp for sp in br.special if sp.kind == OrbitSpecialKind.LPC and sp.located]
+    assert len(lpc) == 1, br.message
+    return lpc[0]
+
+
+@pytest.fixture(scope="module")
+def bautin_curve():
+    sp = one_parameter_lpc(1.0, 0.0)
+    o = sp.orbit
+    ls = LPCSettings(ds=0.02, ds_max=0.1, max_points=200, pa_min=-2, pa_max=1, pb_min=-0.5, pb_max=2)
+    return [continue_lpc_curve(F, o.mesh, o.x, o.period, np.array([sp.param, 1.0, 0.0]), 0, 1, NCOL, ls, direction=d)
+            for d in (1, -1)]
+
+
+def test_bautin_lpc_curve_is_b1_equals_minus_b2_squared_over_4(bautin_curve):
+    up, down = bautin_curve
+    assert up.end == "left_plane" and up.pb.max() > 2.0, up.message
+    for c in (up, down):
+        assert c.n_points > 10
+        assert np.max(np.abs(c.pa + c.pb ** 2 / 4)) < 1e-8
+        assert np.max(np.abs(c.periods - 2 * np.pi)) < 1e-8
+        assert max(abs(q.g) for q in c.points) < 1e-8 and max(q.residual for q in c.points) < 1e-8
+        # the cycle radius r^2 = b2 / 2 (mean of |x|^2 over the nodes)
+        r2 = np.array([np.mean(np.sum(q.U ** 2, axis=1)) for q in c.points])
+        assert np.max(np.abs(r2 - c.pb / 2)) < 1e-8
+
+
+def test_bautin_lpc_curve_ends_at_the_generalised_hopf_point(bautin_curve):
+    down = bautin_curve[1]
+    assert down.end == "gh", down.message
+    assert down.pb.min() < 0.05  # followed down to small cycles
+    a, b = down.gh
+    assert abs(a) < 1e-8 and abs(b) < 1e-8, down.gh
+
+
+@pytest.mark.parametrize("b2", [0.5, 0.75, 1.0, 1.25, 1.5])
+def test_lpc_against_one_parameter_location(b2):
+    eps = 0.4
+    ref = one_parameter_lpc(b2, eps)
+    # the LPC curve from the one-parameter LPC at b2 = 1, then Newton on the LPC system at fixed b2
+    # from the curve point nearest to b2 (a guess off by up to one curve step)
+    sp = one_parameter_lpc(1.0, eps) if b2 != 1.0 else ref
+    o = sp.orbit
+    ls = LPCSettings(ds=0.05, ds_max=0.2, max_points=60, pa_min=-2, pa_max=1, pb_min=0.4, pb_max=1.6)
+    d = 1 if b2 >= 1.0 else -1
+    c = continue_lpc_curve(F, o.mesh, o.x, o.period, np.array([sp.param, 1.0, eps]), 0, 1, NCOL, ls, direction=d)
+    assert c.end == "left_plane", c.message
+    q = c.points[int(np.argmin(np.abs(c.pb - b2)))]
+    pt = correct_lpc_point(F, c.mesh, q.U, q.T, np.array([q.pa, b2, eps]), 0, 1, NCOL)
+    assert pt is not None and pt.pb == b2
+    assert abs(pt.pa - ref.param) < 1e-8, (pt.pa, ref.param)
+    assert abs(pt.T - ref.period) < 1e-8, (pt.T, ref.period)
+    assert abs(pt.T - 2 * np.pi) > 1e-3  # the perturbation changes the period: not the trivial case
