@@ -193,9 +193,12 @@ curves:
 @pytest.mark.parametrize("py,typ,pick,line,needle", [
     ("p2", "hopf", "LP1", 12, "a hopf curve starts from a Hopf point (H); the pick 'LP1' is not one"),
     ("p2", "fold", "{type: hopf, order: 1}", 12, "a fold curve starts from a fold point (LP)"),
-    ("p2", "fold", "Q7", 12, "expected a label LP<k> or H<k>"),
+    ("p2", "fold", "Q7", 12, "expected a label LP<k>, H<k> or LPC<k>"),
+    ("p2", "hopf", "LPC1", 12, "a hopf curve starts from a Hopf point (H); the pick 'LPC1' is not one"),
+    ("p2", "lpc", "LPC1", 11, "an lpc curve starts from an LPC point of an orbit family: give start.line, "
+                              "start.family"),
     ("p9", "fold", "LP1", 7, "unknown parameter 'p9'"),
-    ("p2", "lpc", "LP1", 9, "not implemented yet"),
+    ("p2", "pd", "LP1", 9, "not implemented yet"),
 ])
 def test_bad_input_exits_2_located(cli, write_study, tmp_path, py, typ, pick, line, needle):
     path = write_study(BAD.replace("PY", py).replace("TYPE", typ).replace("PICK", pick))
@@ -234,3 +237,24 @@ def test_start_not_on_the_line_exits_1_with_everything_written(cli, write_study,
     bad = [x for x in rows if x["curve"] == "hopf1"]
     assert len(bad) == 1 and bad[0]["end"] == "start_failed" and bad[0]["reason"] == msg
     assert len([x for x in rows if x["curve"] == "fold2"]) > 50  # the other curve is still computed
+
+
+def test_lpc_curve_through_the_study_ends_at_the_gh_point_of_the_hopf_curve(cli, tmp_path):
+    # two independent computations of the Bautin point: the zero of l1 on the Hopf curve of the
+    # equilibria, and the zero-amplitude end of the fold-of-cycles curve of the closed orbits
+    out = tmp_path / "out"
+    r = cli("run", STUDIES / "ab_bautin_boundary.yaml", "--out", out, "--quiet")
+    assert r.exit_code == 0, r.output
+    gh = {c["curve"]: c for c in _rows(out / "codim2_points.csv") if c["type"] == "GH"}
+    assert set(gh) == {"hopf", "lpc"}
+    for key in ("p1", "p2"):
+        assert abs(_f(gh["hopf"], key) - _f(gh["lpc"], key)) < 1e-5 * max(1.0, abs(_f(gh["hopf"], key)))
+    man = json.loads((out / "manifest.json").read_text())
+    lpc = [c for c in man["curves"] if c["id"] == "lpc"][0]
+    assert lpc["start"].startswith("LPC1 of the orbit family from H1 of the line p1 at p2 = 11.5")
+    ends = sorted(h["end"] for h in lpc["halves"])
+    assert ends == ["codim2", "left_plane"]
+    rows = [x for x in _rows(out / "curves.csv") if x["curve"] == "lpc"]
+    assert len(rows) > 20
+    assert max(abs(_f(x, "test_lpc")) for x in rows) < 1e-8
+    assert all(_f(x, "period [time]") > 0 and _f(x, "cycle_amplitude [internal units]") > 0 for x in rows)

@@ -30,6 +30,8 @@ def _eig_header(n):
 
 
 def _eig_cells(eigs, n):
+    if eigs is None:
+        return [""] * (2 * n)
     eigs = np.asarray(eigs, dtype=complex).ravel()
     return [c for e in eigs[:n] for c in (_num(e.real), _num(e.imag))]
 
@@ -85,7 +87,8 @@ def curves_table(result):
     header = ["curve", "type", "variant", "direction", "point", "end", "reason", qa.label(), qb.label()]
     header += [q.label() for q in model.states]
     header += ["omega [rad/time]", "period [time]", "kappa [1/time^2]", "l1",
-               "test_cusp", "test_bt", "test_zero_hopf", "test_double_hopf", "stability", "n_unstable"]
+               "test_cusp", "test_bt", "test_zero_hopf", "test_double_hopf", "test_lpc",
+               "cycle_amplitude [internal units]", "stability", "n_unstable"]
     header += _eig_header(n)
     rows = []
     width = len(header)
@@ -94,6 +97,9 @@ def curves_table(result):
             rows.append([c.id, c.type, c.variant, "", "", "start_failed", c.failure] + [""] * (width - 7))
         for h in c.halves:
             cv = h.curve
+            if c.type == "lpc":
+                rows.extend(_lpc_rows(c, h, model, qa, qb, n))
+                continue
             names = cv.test_names
             for i in range(cv.n_points):
                 pt = cv.points[i]
@@ -109,11 +115,27 @@ def curves_table(result):
                 else:
                     row += ["", "", "", ""]
                 row += [_num(tests.get("cusp", np.nan)), _num(tests.get("bt", tests.get("kappa", np.nan))),
-                        _num(tests.get("zero_hopf", np.nan)), _num(tests.get("double_hopf", np.nan))]
+                        _num(tests.get("zero_hopf", np.nan)), _num(tests.get("double_hopf", np.nan)), "", ""]
                 row += list(point_stability(cv.eigenvalues[i]))
                 row += _eig_cells(cv.eigenvalues[i], n)
                 rows.append(row)
     return header, rows
+
+
+def _lpc_rows(c, h, model, qa, qb, n):
+    """Rows of one direction of an LPC curve: states at phase 0 of the cycle, its period,
+    the LPC test function and the cycle amplitude (max over the states of max - min)."""
+    rows = []
+    cv = h.curve
+    for i, q in enumerate(cv.points):
+        last = i == cv.n_points - 1
+        row = [c.id, c.type, c.variant, h.direction, i, h.end if last else "", h.reason if last else "",
+               _num(to_interface(h.xy[i, 0], qa.unit)), _num(to_interface(h.xy[i, 1], qb.unit))]
+        row += [_num(to_interface(q.U[0, j], st.unit)) for j, st in enumerate(model.states)]
+        row += ["", _num(q.T), "", "", "", "", "", "", _num(q.g), _num(q.amplitude), "", ""]
+        row += [""] * (2 * n)
+        rows.append(row)
+    return rows
 
 
 def codim2_table(result):
@@ -150,8 +172,8 @@ def _figure(result):
             cv = h.curve
             if cv.n_points == 0:
                 continue
-            x = to_interface(cv.points[:, n], qa.unit)
-            y = to_interface(cv.points[:, n + 1], qb.unit)
+            x = to_interface(h.xy[:, 0], qa.unit)
+            y = to_interface(h.xy[:, 1], qb.unit)
             if c.type == "hopf" and np.any(cv.points[:, n + 2] < 0):  # neutral saddles: thin grey
                 ns = cv.points[:, n + 2] < 0
                 ax.plot(np.where(ns, x, np.nan), np.where(ns, y, np.nan), color="0.6", lw=0.8, ls=styles[c.variant])
@@ -164,19 +186,28 @@ def _figure(result):
         key = (c.type, c.variant)
         if key not in seen:
             seen.add(key)
-            name = {"hopf": "Hopf (equilibrium loses stability)", "fold": "fold of equilibria"}.get(c.type, c.type)
+            name = {"hopf": "Hopf (equilibrium loses stability)", "fold": "fold of equilibria",
+                    "lpc": "fold of cycles (closed orbit vanishes)"}.get(c.type, c.type)
             label = f"{name}, {c.variant}" if len(styles) > 1 else name
             handles.append(Line2D([], [], color=color, ls=styles[c.variant], lw=1.6, label=label))
     if study.plot.label_codim2:
-        kinds, drawn = set(), set()
+        kinds, drawn, spots = set(), set(), []
+        sx = abs(study.plane.x.range[1] - study.plane.x.range[0])
+        sy = abs(study.plane.y.range[1] - study.plane.y.range[0])
         for label, c, h, s in label_codim2(result):
             if (label, c.variant) in drawn:
                 continue
             drawn.add((label, c.variant))
             mk, _ = CODIM2_MARKERS.get(s.kind.name, ("*", s.kind.name))
             xv, yv = to_interface(s.pa, qa.unit), to_interface(s.pb, qb.unit)
+            near = [sp for sp in spots if sp[0] == s.kind.name and abs(sp[1] - xv) < 0.005 * sx
+                    and abs(sp[2] - yv) < 0.005 * sy]
+            if near:  # the same point found on two curves (to plotting accuracy): one marker, both labels
+                near[0][3].set_text(near[0][3].get_text() + ", " + label)
+                continue
             ax.plot(xv, yv, mk, mfc="white", mec="k", ms=7, zorder=5)
-            ax.annotate(label, (xv, yv), fontsize=7, xytext=(5, 4), textcoords="offset points")
+            ann = ax.annotate(label, (xv, yv), fontsize=7, xytext=(5, 4), textcoords="offset points")
+            spots.append((s.kind.name, xv, yv, ann))
             kinds.add(s.kind.name)
         for k in sorted(kinds):
             mk, lab = CODIM2_MARKERS.get(k, ("*", k))
@@ -208,13 +239,17 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
         halves = []
         for h in c.halves:
             cv = h.curve
-            pts = cv.points
+            pts = h.xy
+            status = cv.status.name if hasattr(cv, "status") else cv.end
+            extra = {"corrector_failures_recovered": int(cv.newton_failures)} if hasattr(cv, "newton_failures") else \
+                {"factorizations": int(cv.factorizations), "ntst": int(cv.mesh.shape[0] - 1), "ncol": int(cv.ncol),
+                 "period_range": [float(cv.periods.min()), float(cv.periods.max())] if cv.n_points else []}
             halves.append({
-                "direction": h.direction, "points": int(cv.n_points), "status": cv.status.name, "end": h.end,
-                "reason": h.reason, "corrector_failures_recovered": int(cv.newton_failures),
-                "range": {qa.name: [to_interface(float(pts[:, n].min()), qa.unit), to_interface(float(pts[:, n].max()), qa.unit)],
-                          qb.name: [to_interface(float(pts[:, n + 1].min()), qb.unit),
-                                    to_interface(float(pts[:, n + 1].max()), qb.unit)]} if cv.n_points else {},
+                "direction": h.direction, "points": int(cv.n_points), "status": status, "end": h.end,
+                "reason": h.reason, **extra,
+                "range": {qa.name: [to_interface(float(pts[:, 0].min()), qa.unit), to_interface(float(pts[:, 0].max()), qa.unit)],
+                          qb.name: [to_interface(float(pts[:, 1].min()), qb.unit),
+                                    to_interface(float(pts[:, 1].max()), qb.unit)]} if cv.n_points else {},
             })
         curves.append({"id": c.id, "type": c.type, "variant": c.variant, "ok": c.ok, "start": c.start_source,
                        "failure": c.failure, "points": c.n_points, "halves": halves,

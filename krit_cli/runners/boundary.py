@@ -22,17 +22,53 @@ from . import Progress, StudyResult, no_progress, register_runner
 
 #: end codes of a half curve
 END_PLANE, END_CLOSED, END_CODIM2, END_EARLY = "left_plane", "closed", "codim2", "stopped_early"
+END_HOMOCLINIC = "homoclinic"
 _LINE_PREFIX = {"LP": "LP", "HB": "H", "BP": "BP", "LIM": "LIM"}
 
 
 @dataclass
 class CurveHalf:
-    """One direction of a curve: ``curve`` a numerics Curve, ``end`` one of the END_* codes."""
+    """One direction of a curve: ``curve`` a numerics Curve (fold / hopf) or LPCCurve (lpc),
+    ``end`` one of the END_* codes; ``xy`` (m, 2) the points in plane coordinates (internal units)."""
 
     direction: int
     curve: Any
     end: str
     reason: str
+    xy: Any = None
+    special: list = field(default_factory=list)  # codimension-2 points (CurveSpecialPoint or CycleEndPoint)
+
+
+@dataclass
+class CycleEndPoint:
+    """The generalised Hopf point where an LPC curve ends (amplitude -> 0), extrapolated."""
+
+    kind: Any  # an object with .name ("GH")
+    index: int
+    point: np.ndarray  # (x, p_a, p_b) with x the equilibrium the cycle shrinks to
+    n_states: int
+    xy: tuple  # plane coordinates
+    located: bool = True
+    test_value: float = np.nan
+    eigenvalues: Any = None
+    kappa: float = np.nan
+
+    @property
+    def x(self):
+        return self.point[: self.n_states]
+
+    @property
+    def pa(self) -> float:
+        return float(self.xy[0])
+
+    @property
+    def pb(self) -> float:
+        return float(self.xy[1])
+
+
+class _Kind:
+    def __init__(self, name):
+        self.name = name
 
 
 @dataclass
@@ -71,8 +107,8 @@ class BoundaryCurve:
 
     @property
     def specials(self):
-        """[(half, CurveSpecialPoint)] in the order of the halves."""
-        return [(h, s) for h in self.halves for s in h.curve.special]
+        """[(half, special point)] in the order of the halves."""
+        return [(h, s) for h in self.halves for s in h.special]
 
 
 @dataclass
@@ -177,6 +213,105 @@ def _line_start(model, study, spec, p, lines: dict, where: str):
     return (sp.x.copy(), q, omega), run, src
 
 
+def _family_start(model, study, spec, p, lines: dict, families: dict, where: str):
+    """(mesh, U, T, p, k_line, ncol), the line run and a source text, from the LPC point picked on the
+    orbit family born at ``start.family.from_hopf`` of the line; or None and a failure text."""
+    from ..numerics.orbits.families import OrbitSettings, OrbitSpecialKind, continue_orbits, orbit_from_special_point
+
+    line, fam = spec.start.line, spec.start.family
+    key = (line.model_dump_json(), p.tobytes())
+    if key not in lines:
+        lines[key] = run_line(model, study, line, p)
+    run = lines[key]
+    desc = f"the line {line.parameter} at {run.at_parameter} = {run.at:g}"
+    if not run.start_converged:
+        return None, run, (f"{where}: the start equilibrium of {desc} did not converge (Newton residual "
+                           f"{run.start_residual:.3g}); try another start.line.state")
+    hopf = [(sp, br) for lab, sp, br in run.labels if lab == fam.from_hopf]
+    if not hopf:
+        have = ", ".join(lab for lab, _, _ in run.labels) or "none"
+        return None, run, f"{where}: no Hopf point {fam.from_hopf} on {desc} for the orbit family (found: {have})"
+    sp, br = hopf[0]
+    k = model.param_index(line.parameter)
+    q = br.p_line.copy()
+    fkey = key + (fam.model_dump_json(),)
+    if fkey not in families:
+        lo, hi = sorted(_iv(model, line.parameter, v) for v in study.line_range(line))
+        st = OrbitSettings(ntst=fam.ntst, ncol=fam.ncol, ds=fam.ds, ds_max=fam.ds_max, max_points=fam.max_points,
+                           param_min=lo, param_max=hi, period_max=fam.period_max, locate_tol=1e-10)
+        try:
+            start = orbit_from_special_point(model.funcs, sp, q, k, amplitude=fam.amplitude, ntst=fam.ntst,
+                                             ncol=fam.ncol)
+        except ValueError as exc:
+            families[fkey] = exc
+        else:
+            b = continue_orbits(model.funcs, start, q, k, st, direction=1, param_name=line.parameter)
+            if b.status.name in ("SHRANK", "START_FAILED", "STEP_TOO_SMALL") and b.n_points <= 3:
+                other = continue_orbits(model.funcs, start, q, k, st, direction=-1, param_name=line.parameter)
+                if other.n_points > b.n_points:
+                    b = other
+            families[fkey] = b
+    b = families[fkey]
+    if isinstance(b, Exception):
+        return None, run, f"{where}: no orbit family at {fam.from_hopf} of {desc}: {b}"
+    prefix, order = spec.start.pick_prefix_order()
+    lpcs = [s for s in sorted(b.special, key=lambda s: s.index) if s.kind == OrbitSpecialKind.LPC]
+    if len(lpcs) < order:
+        return None, run, (f"{where}: no point LPC{order} on the orbit family from {fam.from_hopf} of {desc} "
+                           f"({len(lpcs)} LPC point(s); the family ended with {b.status.name}: {b.message})")
+    o = lpcs[order - 1].orbit
+    if o is None or o.mesh is None:
+        return None, run, f"{where}: the LPC{order} point of the family carries no collocation orbit"
+    q[k] = o.param
+    src = (f"LPC{order} of the orbit family from {fam.from_hopf} of {desc} ({line.parameter} = "
+           f"{_fv(model, line.parameter, o.param):.10g}, period {o.period:.8g})")
+    return (o.mesh, o.x, o.period, q, k, fam.ncol), run, src
+
+
+def _continue_lpc(model, study, spec, start, ia, ib):
+    """Both directions of an LPC curve; the numerics' (pa, pb) = (line parameter, other plane parameter)."""
+    from ..numerics.curves.cycles import LPCSettings, continue_lpc_curve
+
+    mesh, U, T, q, k, ncol = start
+    kb = ib if k == ia else ia
+    pl = study.plane
+    ax_a, ax_b = (pl.x, pl.y) if k == ia else (pl.y, pl.x)
+    st = LPCSettings(ds=spec.ds, ds_min=max(spec.ds_min, 1e-9), ds_max=spec.ds_max, max_points=spec.max_points,
+                     newton_tol=spec.newton_tol, pa_min=_iv(model, ax_a.parameter, ax_a.range[0]),
+                     pa_max=_iv(model, ax_a.parameter, ax_a.range[1]), pb_min=_iv(model, ax_b.parameter, ax_b.range[0]),
+                     pb_max=_iv(model, ax_b.parameter, ax_b.range[1]), amplitude_min=spec.amplitude_min,
+                     period_max=spec.period_max)
+    halves = []
+    for d in ([1, -1] if spec.both_directions else [1]):
+        c = continue_lpc_curve(model.funcs, mesh, U, T, q, k, kb, ncol, st, direction=d)
+        xy = np.column_stack([c.pa, c.pb]) if k == ia else np.column_stack([c.pb, c.pa])
+        xy = xy.reshape(-1, 2)
+        special = []
+        if c.end == "left_plane" and c.n_points:
+            ax = ax_a if "first" in c.message else ax_b
+            val = c.points[-1].pa if ax is ax_a else c.points[-1].pb
+            v = _fv(model, ax.parameter, val)
+            side = "max" if abs(v - ax.range[1]) <= abs(v - ax.range[0]) else "min"
+            end, reason = END_PLANE, f"left the plane at {ax.parameter} = {side} ({ax.range[1] if side == 'max' else ax.range[0]:g})"
+        elif c.end == "gh":
+            end, reason = END_CODIM2, f"ended at a generalised Hopf point: {c.message}"
+            ga, gb = c.gh
+            gxy = (ga, gb) if k == ia else (gb, ga)
+            x_eq = c.points[-1].U.mean(axis=0)
+            point = np.concatenate([x_eq, gxy])
+            special.append(CycleEndPoint(_Kind("GH"), c.n_points - 1, point, U.shape[1], gxy))
+        elif c.end == "homoclinic":
+            end, reason = END_HOMOCLINIC, c.message
+        elif c.end == "closed":
+            end, reason = END_CLOSED, "closed on itself"
+        else:
+            end, reason = END_EARLY, f"stopped early: {c.message}"
+        halves.append(CurveHalf(d, c, end, reason, xy, special))
+        if c.end in ("start_failed", "closed"):
+            break
+    return halves
+
+
 def _point_start(model, study, spec, p, where: str):
     from ..numerics.core.newton import newton_equilibrium
 
@@ -250,7 +385,8 @@ def _continue(model, study, spec, start, ia, ib):
         else:
             c = continue_hopf_curve(model.funcs, x, q, ia, ib, omega, st, direction=d)
         end, reason = _classify(c, spec.type, model, study)
-        halves.append(CurveHalf(d, c, end, reason))
+        n = c.n_states
+        halves.append(CurveHalf(d, c, end, reason, c.points[:, n:n + 2].copy(), list(c.special)))
         if end == END_CLOSED or c.status.name == "START_FAILED":
             break
     return halves
@@ -266,6 +402,7 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
     ids = study.curve_ids()
     total = len(variants) * len(study.curves)
     lines: dict = {}
+    families: dict = {}
     t0 = time.perf_counter()
     for j, v in enumerate(variants):
         p = _params(model, study, v)
@@ -275,7 +412,9 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
             where = loaded.source.where(("curves", i, "start", "pick" if spec.start.line is not None else "point"))
             bc = BoundaryCurve(ids[i], spec.type, v.name, j, i)
             result.curves.append(bc)
-            if spec.start.line is not None:
+            if spec.type == "lpc":
+                start, bc.line, src = _family_start(model, study, spec, p, lines, families, where)
+            elif spec.start.line is not None:
                 start, bc.line, src = _line_start(model, study, spec, p, lines, where)
             else:
                 start, src = _point_start(model, study, spec, p, where)
@@ -284,8 +423,20 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
                 result.failures.append(bc.failure)
                 continue
             bc.start_source, bc.start_point = src, start
-            bc.halves = _continue(model, study, spec, start, ia, ib)
+            if spec.type == "lpc":
+                bc.halves = _continue_lpc(model, study, spec, start, ia, ib)
+            else:
+                bc.halves = _continue(model, study, spec, start, ia, ib)
             for h in bc.halves:
+                if spec.type == "lpc":
+                    if h.curve.end == "start_failed":
+                        bc.failure = f"curve {bc.id} ({v.name}): {where}: the lpc curve did not start from {src}: " \
+                                     f"{h.curve.message}"
+                        result.failures.append(bc.failure)
+                        break
+                    if h.end == END_EARLY:
+                        result.failures.append(f"curve {bc.id} ({v.name}), direction {h.direction:+d}: {h.reason}")
+                    continue
                 if h.curve.status.name == "START_FAILED":
                     bc.failure = (f"curve {bc.id} ({v.name}): {where}: the {spec.type} curve did not start from "
                                   f"{src}: {h.curve.message}")

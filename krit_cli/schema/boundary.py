@@ -1,6 +1,6 @@
 """Study kind ``boundary``: bifurcation boundaries in a plane of two parameters.
 
-Each curve (``fold`` or ``hopf`` of equilibria) starts either from a special point of a
+Each curve (``fold`` or ``hopf`` of equilibria, ``lpc``: fold of closed orbits) starts either from a special point of a
 one-parameter continuation along a line of the plane (``start.line`` + ``start.pick``: the
 point picked by label, ``H1``, or by type and order, ``{type: hopf, order: 1}``) or from an
 explicit point (``start.point``), and is continued in both directions until it leaves the
@@ -18,11 +18,12 @@ from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 from .common import Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
 
-CURVE_TYPES = ("fold", "hopf")
+CURVE_TYPES = ("fold", "hopf", "lpc")
 #: curve type -> prefix of the one-parameter special point it starts from
-START_PREFIX = {"fold": "LP", "hopf": "H"}
-PICK_TYPES = {"fold": "LP", "hopf": "H"}
-LABEL = re.compile(r"^(LP|H|BP|LIM)([1-9][0-9]*)$")
+START_PREFIX = {"fold": "LP", "hopf": "H", "lpc": "LPC"}
+PICK_TYPES = {"fold": "LP", "hopf": "H", "lpc": "LPC"}
+LABEL = re.compile(r"^(LPC|LP|H|BP|LIM)([1-9][0-9]*)$")
+HOPF_LABEL = re.compile(r"^H[1-9][0-9]*$")
 LINESTYLES = ("-", "--", "-.", ":")
 
 
@@ -60,8 +61,23 @@ class LineSpec(Strict):
     max_points: PositiveInt = Field(2000, description="point budget per direction [count]")
 
 
+class FamilySpec(Strict):
+    """lpc curves: the one-parameter family of closed orbits along the line, born at a Hopf point
+    of the line's equilibria (orthogonal collocation, as a continuation study's ``orbits`` block)."""
+
+    from_hopf: str = Field("H1", description="Hopf label of the line (H1, H2, ...) where the family is born")
+    ntst: int = Field(40, ge=4, le=2000, description="mesh intervals over one period [count]")
+    ncol: int = Field(4, ge=2, le=7, description="collocation points per interval [count]")
+    amplitude: PositiveFloat = Field(1e-3, description="size of the first orbit at the Hopf point [internal state units]")
+    ds: PositiveFloat = Field(0.02, description="initial arclength step of the family [internal units]")
+    ds_max: PositiveFloat = Field(0.2, description="maximum arclength step of the family [internal units]")
+    max_points: PositiveInt = Field(300, description="orbit budget of the family [count]")
+    period_max: PositiveFloat = Field(1e3, description="the family stops when the period exceeds this [time]")
+
+
 class PickSpec(Strict):
-    type: Literal["fold", "hopf"] = Field(..., description="kind of the special point on the line")
+    type: Literal["fold", "hopf", "lpc"] = Field(..., description="kind of the special point on the line "
+                                                                   "(lpc: on the family of closed orbits)")
     order: PositiveInt = Field(1, description="1 = the first point of that kind along the line, 2 = the second, ... [count]")
 
 
@@ -86,6 +102,8 @@ class CurveStart(Strict):
         None, description="the special point of the line: a label as in a continuation study's "
                           "special_points.csv (LP1, H2, ...) or {type: fold|hopf, order: k}")
     point: Optional[PointSpec] = None
+    family: Optional[FamilySpec] = Field(
+        None, description="lpc curves: the orbit family along the line whose LPC point is picked")
 
     @model_validator(mode="after")
     def _one(self):
@@ -115,6 +133,10 @@ class CurveSpec(Strict):
     ds_min: PositiveFloat = Field(1e-8, description="minimum arclength step [internal units]")
     ds_max: PositiveFloat = Field(0.1, description="maximum arclength step [internal units]")
     max_points: PositiveInt = Field(1000, description="point budget per direction [count]")
+    period_max: PositiveFloat = Field(1e3, description="lpc: the curve ends ('homoclinic approach') when the "
+                                                       "period exceeds this [time]")
+    amplitude_min: PositiveFloat = Field(1e-3, description="lpc: the curve ends at a generalised Hopf point when "
+                                                           "the cycle amplitude falls below this [internal units]")
     newton_tol: PositiveFloat = Field(1e-10, description="corrector tolerance [internal units]")
     neutral_saddles: Literal["stop", "continue"] = Field(
         "stop", description="hopf: at a Bogdanov-Takens point the curve turns into neutral saddles (kappa < 0); "
@@ -199,6 +221,15 @@ class BoundaryStudy(StudyBase):
             errors.append((loc + ("type",), f"curves of type '{c.type}' (closed-orbit bifurcations) are not "
                                             f"implemented yet; available: {', '.join(CURVE_TYPES)}"))
             return errors
+        if c.type == "lpc" and (c.start.line is None or c.start.family is None):
+            errors.append((loc + ("start",), "an lpc curve starts from an LPC point of an orbit family: give "
+                                             "start.line, start.family and start.pick (e.g. LPC1)"))
+            return errors
+        if c.type != "lpc" and c.start.family is not None:
+            errors.append((loc + ("start", "family"), f"start.family goes with lpc curves, not {c.type}"))
+        if c.start.family is not None and not HOPF_LABEL.match(c.start.family.from_hopf):
+            errors.append((loc + ("start", "family", "from_hopf"),
+                           f"expected a Hopf label H1, H2, ..., found '{c.start.family.from_hopf}'"))
         if not c.ds_min <= c.ds <= c.ds_max:
             errors.append((loc + ("ds",), f"expected ds_min <= ds <= ds_max, found {c.ds_min:g}, {c.ds:g}, {c.ds_max:g}"))
         s = c.start
@@ -224,9 +255,11 @@ class BoundaryStudy(StudyBase):
             po = s.pick_prefix_order()
             if po is None:
                 errors.append((loc + ("start", "pick"),
-                               f"expected a label LP<k> or H<k> (as in special_points.csv), found '{s.pick}'"))
+                               f"expected a label LP<k>, H<k> or LPC<k> (as in special_points.csv or "
+                               f"orbit_special_points.csv), found '{s.pick}'"))
             elif po[0] != START_PREFIX[c.type]:
-                want = "a fold point (LP)" if c.type == "fold" else "a Hopf point (H)"
+                want = {"fold": "a fold point (LP)", "hopf": "a Hopf point (H)",
+                        "lpc": "a fold of cycles (LPC) of the family"}[c.type]
                 errors.append((loc + ("start", "pick"),
                                f"a {c.type} curve starts from {want}; the pick '{s.pick}' is not one"))
         else:
