@@ -11,7 +11,9 @@ The closed-loop fighter (13 states, no analytic Jacobian: central differences), 
 * the closed loop has no fold in the gain plane, so the fold-curve step is measured on the
   13-state chain13 test system (analytic Jacobian) in (mu, g), against an equilibrium step of
   chain13 in mu;
-and the ratios (target <= 2). Each number is the best of ``--repeat`` runs.
+* ms per step of the LPC curve of the closed loop at NTST 40, NCOL 4 against a one-parameter
+  orbit-continuation step of the same family (target <= 3);
+and the ratios. Each number is the best of ``--repeat`` runs.
 """
 
 from __future__ import annotations
@@ -92,6 +94,39 @@ def chain13_fold(repeat):
     return t_eq / (br.n_points - 1), t_f / (f.n_points - 2), br.n_points - 1, f.n_points - 2
 
 
+def fighter_lpc(repeat):
+    """LPC curve step of the closed loop at NTST 40, NCOL 4 against a one-parameter orbit step of
+    the same family (the family from the Hopf point at K_omega = 9, continued in K_beta)."""
+    from krit_cli.numerics.curves.cycles import LPCSettings, continue_lpc_curve
+    from krit_cli.numerics.orbits.families import (OrbitSettings, OrbitSpecialKind, continue_orbits,
+                                                   orbit_from_special_point)
+
+    m = get_model("fighter")
+    p = m.param_vector({"phi_s_cmd": -24.0, "asym_at_beta0": 0.0, "K_beta": -0.5, "K_omega": 9.0})
+    x0 = m.state_vector({"alpha": 30.0, "V": 60.0, "theta": 10.0, "phi_s": -24.0, "T": 40000.0})
+    nr = newton_equilibrium(m.funcs, x0, p, tol=1e-11, max_iter=50)
+    kb, kw = m.param_index("K_beta"), m.param_index("K_omega")
+    s = ContinuationSettings(ds=0.01, ds_max=0.05, max_points=400, param_min=-0.5, param_max=2.5)
+    br = continue_equilibrium(m.funcs, nr.x, p, kb, s)
+    hb = [sp for sp in br.special if sp.kind == SpecialKind.HB][0]
+    q = p.copy()
+    q[kb] = hb.param
+    st = orbit_from_special_point(m.funcs, hb, q, kb, amplitude=1e-3, ntst=40, ncol=4)
+    os_ = OrbitSettings(ntst=40, ncol=4, ds=0.02, ds_max=0.2, max_points=300, param_min=-0.5, param_max=2.5,
+                        period_max=100, locate_tol=1e-10)
+    run = lambda: continue_orbits(m.funcs, st, q, kb, os_)  # noqa: E731
+    fam, t_fam = best(run, repeat)
+    lpc = [x for x in fam.special if x.kind == OrbitSpecialKind.LPC][0]
+    o = lpc.orbit
+    q2 = q.copy()
+    q2[kb] = o.param
+    ls = LPCSettings(ds=0.02, ds_max=0.2, max_points=15, pa_min=0.0, pa_max=2.5, pb_min=0.0, pb_max=15.0)
+    runl = lambda: continue_lpc_curve(m.funcs, o.mesh, o.x, o.period, q2, kb, kw, 4, ls)  # noqa: E731
+    c, t_l = best(runl, repeat)
+    # the family time includes locating its special points; the LPC time includes correcting its start
+    return t_fam / (fam.n_points - 1), t_l / (c.n_points - 1), fam.n_points - 1, c.n_points - 1, c.factorizations
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
@@ -106,6 +141,11 @@ def main():
     print(f"  equilibrium step:                       {eq2 * 1e6:9.1f} us  ({n2} steps)")
     print(f"  fold curve step (mu, g):                {fold * 1e6:9.1f} us  ({nf} steps)")
     print(f"  ratio fold / equilibrium:               {fold / eq2:9.2f}   (target <= 2)")
+    orb, lpc, n_o, n_l, nfac = fighter_lpc(max(1, a.repeat - 1))
+    print("closed-loop fighter, NTST 40, NCOL 4: the orbit family from H1 at K_omega = 9")
+    print(f"  one-parameter orbit step (K_beta):      {orb * 1e3:9.2f} ms  ({n_o} steps)")
+    print(f"  LPC curve step (K_beta, K_omega):       {lpc * 1e3:9.2f} ms  ({n_l} steps, {nfac} factorizations)")
+    print(f"  ratio LPC / orbit:                      {lpc / orb:9.2f}   (target <= 3)")
 
 
 if __name__ == "__main__":

@@ -2,16 +2,16 @@
 # the plane of the feedback gains (K_beta, K_omega), mean stabilator -20.9 deg (small wing rock, family one),
 # aileron = rudder = 0, differential stabilator eta = K_beta beta - K_omega r_w b/2V limited to
 # +-5 deg (eta_lim), with actuator rate saturation. The Hopf boundary (the equilibrium loses
-# stability) starts from the Hopf point of the one-parameter continuation in K_omega at K_beta = 1.
-# Variants: the stabilator rate limit at 30, 60 and 120 deg/s with smooth saturation, and hard
-# saturation (sat_width 0) at 60 deg/s. At the equilibrium (beta = r = 0, eta = 0, no surface
-# moving) the limits are inactive and the rate saturation has unit slope, so the Hopf boundary is
-# the same for every variant; the rate limit can only move the fold-of-cycles boundaries, which
-# this kind cannot continue yet (lpc curves: not implemented).
+# stability) starts from the Hopf point of the one-parameter continuation in K_omega at K_beta = 1,
+# the fold-of-cycles boundary from the LPC point of the orbit family born there (NTST 40, NCOL 4).
+# Variants as in fig09b_gain_plane.yaml (rate limits 30, 60, 120 deg/s; hard saturation for the
+# Hopf boundary only). On today's aircraft data K_beta destabilises here (both boundaries rise with
+# K_beta, the equilibrium is stable above the Hopf curve): the opposite of the paper's figure 9a,
+# which the aircraft retuning issue is to fix (tests/test_boundary_fighter.py guards it, xfail).
 # The four gain points of figures 10 to 13 (K_omega = 9; K_beta = 0.2, 1.0, 1.4, 1.8) are marked.
 kind: boundary
 name: fig09a_gain_plane
-description: Closed-loop fighter, phi_s = -20.9 deg, Hopf boundary in the gain plane (K_beta, K_omega) (paper figure 9a).
+description: Closed-loop fighter, phi_s = -20.9 deg, Hopf and fold-of-cycles boundaries in the gain plane (K_beta, K_omega) (paper figure 9a).
 model: fighter
 parameters: {phi_s_cmd: -20.9, da_cmd: 0.0, dr_cmd: 0.0, eta_lim: 5.0, asym_at_beta0: 0.0}
 plane:
@@ -26,6 +26,17 @@ curves:
       pick: H1
     ds: 0.02
     ds_max: 0.1
+  - id: lpc
+    type: lpc
+    start:
+      line: {parameter: K_omega, at: 1.0, range: [0.0, 15.0], direction: up,
+             state: {alpha: 30.0, V: 60.0, theta: 10.0, phi_s: -20.9, T: 40000.0}}
+      family: {from_hopf: H1, ntst: 40, ncol: 4, period_max: 100}
+      pick: LPC1
+    ds: 0.02
+    ds_max: 0.2
+    max_points: 200
+    variants: ["eta rate 60 deg/s", "eta rate 30 deg/s", "eta rate 120 deg/s"]  # as 9b
 variants:
   - {name: "eta rate 60 deg/s", parameters: {eta_rate: 60.0}, style: "-"}
   - {name: "eta rate 30 deg/s", parameters: {eta_rate: 30.0}, style: "--"}

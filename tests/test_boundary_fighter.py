@@ -34,7 +34,9 @@ def _run(name, tmp_path_factory):
     from krit_cli.cli import app
 
     out = tmp_path_factory.mktemp(name) / "out"
-    r = CliRunner().invoke(app, ["run", str(STUDIES / f"{name}.yaml"), "--out", str(out), "--quiet"])
+    # the LPC curve for one variant only (the suite's time budget; the rate variants coincide)
+    r = CliRunner().invoke(app, ["run", str(STUDIES / f"{name}.yaml"), "--out", str(out), "--quiet",
+                                 "--set", "curves.1.variants=[eta rate 60 deg/s]"])
     assert r.exit_code == 0, r.output
     with open(out / "curves.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
@@ -51,16 +53,16 @@ def fig09a(tmp_path_factory):
     return _run("fig09a_gain_plane", tmp_path_factory)
 
 
-def _curve(rows, variant):
-    """Points of the Hopf curve of a variant in the order along the curve: (K_beta, K_omega, omega, x)."""
+def _curve(rows, variant, curve="hopf"):
+    """Points of a curve of a variant in the order along the curve: (K_beta, K_omega, omega or period, x)."""
     m = get_model("fighter")
-    sel = [r for r in rows if r["variant"] == variant and r["curve"] == "hopf"]
+    sel = [r for r in rows if r["variant"] == variant and r["curve"] == curve]
     minus = [r for r in sel if r["direction"] == "-1"][::-1]
     plus = [r for r in sel if r["direction"] == "1"]
     ordered = minus + plus[1:]
     kb = np.array([float(r["K_beta"]) for r in ordered])
     kw = np.array([float(r["K_omega"]) for r in ordered])
-    om = np.array([float(r["omega [rad/time]"]) for r in ordered])
+    om = np.array([float(r["omega [rad/time]" if curve == "hopf" else "period [time]"]) for r in ordered])
     x = np.array([m.state_vector({q.name: float(r[q.label()]) for q in m.states}) for r in ordered])
     return kb, kw, om, x
 
@@ -158,8 +160,52 @@ def test_fig09a_today_hopf_boundary_at_small_komega(fig09a):
     rows, man = fig09a
     kb, kw, om, x = _curve(rows, "eta rate 60 deg/s")
     assert kb.min() <= 0.0 and kb.max() >= 2.5 and kw.max() < 1.5
+    # the orbit born at the Hopf boundary vanishes (LPC) at larger K_omega, everywhere in the window
+    kbl, kwl, _, _ = _curve(rows, "eta rate 60 deg/s", "lpc")
+    assert kbl.min() <= 0.0 and kbl.max() >= 2.5
+    assert np.all(kwl > np.interp(kbl, kb, kw) + 0.3)
     assert _stable_side(rows, "eta rate 60 deg/s", -20.9) == [-1, -1, -1]
     m = get_model("fighter")
     for k in GAIN_POINTS:
         _, _, ev = _equilibrium(m, -20.9, k, 9.0, x[len(x) // 2])
         assert np.all(ev.real < 0), k
+
+
+def test_fig09b_medium_orbit_vanishes_between_the_gain_points_of_figures_12_and_13(fig09b):
+    # the LPC curve (fold of cycles) crosses K_omega = 9 between K_beta = 1.4 (medium orbit close to
+    # vanishing) and 1.8 (gone), at a larger K_beta than the Hopf boundary (paper, figures 9-13)
+    rows, man = fig09b
+    lpc = [c for c in man["curves"] if c["id"] == "lpc"]
+    assert [c["variant"] for c in lpc] == ["eta rate 60 deg/s"] and lpc[0]["ok"]
+    kb, kw, T, x = _curve(rows, "eta rate 60 deg/s", "lpc")
+    kb_lpc, T_lpc = _crossing(kb, kw, T, 9.0)
+    kb_h, _ = _crossing(*_curve(rows, "eta rate 60 deg/s")[:3], 9.0)
+    assert 1.4 < kb_lpc < 1.8 and kb_lpc > kb_h + 0.1, (kb_lpc, kb_h)
+
+
+def test_fig09b_lpc_curve_against_one_parameter_orbit_family_at_komega_10(fig09b):
+    # second method: the orbit family in K_beta at K_omega = 10 from its own Hopf point, LPC located
+    # on the family (tolerance 1e-4: the family adapts its mesh, the curve keeps the start mesh)
+    from krit_cli.numerics.orbits.families import (OrbitSettings, OrbitSpecialKind, continue_orbits,
+                                                   orbit_from_special_point)
+
+    rows, _ = fig09b
+    kb, kw, T, x = _curve(rows, "eta rate 60 deg/s", "lpc")
+    kb_c, T_c = _crossing(kb, kw, T, 10.0)
+    m = get_model("fighter")
+    i = int(np.argmin(np.abs(kw - 10.0)))
+    xe, p, _ = _equilibrium(m, -24.0, -0.5, 10.0, x[i])
+    k = m.param_index("K_beta")
+    s = ContinuationSettings(ds=0.01, ds_max=0.05, max_points=400, param_min=-0.5, param_max=2.5, locate_tol=1e-12)
+    br = continue_equilibrium(m.funcs, xe, p, k, s)
+    hb = [sp for sp in br.special if sp.kind == SpecialKind.HB and sp.located][0]
+    q = p.copy()
+    q[k] = hb.param
+    st = orbit_from_special_point(m.funcs, hb, q, k, amplitude=1e-3, ntst=40, ncol=4)
+    fam = continue_orbits(m.funcs, st, q, k, OrbitSettings(ntst=40, ncol=4, ds=0.02, ds_max=0.2, max_points=300,
+                                                           param_min=-0.5, param_max=2.5, period_max=100,
+                                                           locate_tol=1e-10))
+    lpc = [sp for sp in fam.special if sp.kind == OrbitSpecialKind.LPC and sp.located]
+    assert lpc, fam.message
+    assert abs(lpc[0].param - kb_c) < 1e-4, (lpc[0].param, kb_c)
+    assert abs(lpc[0].period - T_c) < 1e-4, (lpc[0].period, T_c)

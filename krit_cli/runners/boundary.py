@@ -409,6 +409,8 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
         result.variant_params.append(p)
         for i, spec in enumerate(study.curves):
             progress(f"curve {ids[i]} ({v.name})", j * len(study.curves) + i, total)
+            if spec.variants is not None and v.name not in spec.variants:
+                continue
             where = loaded.source.where(("curves", i, "start", "pick" if spec.start.line is not None else "point"))
             bc = BoundaryCurve(ids[i], spec.type, v.name, j, i)
             result.curves.append(bc)

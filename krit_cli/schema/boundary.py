@@ -138,6 +138,9 @@ class CurveSpec(Strict):
     amplitude_min: PositiveFloat = Field(1e-3, description="lpc: the curve ends at a generalised Hopf point when "
                                                            "the cycle amplitude falls below this [internal units]")
     newton_tol: PositiveFloat = Field(1e-10, description="corrector tolerance [internal units]")
+    variants: Optional[list[str]] = Field(
+        None, description="names of the variants this curve is computed for (default: all), e.g. to leave out "
+                          "a hard-saturation variant where closed orbits cannot be continued")
     neutral_saddles: Literal["stop", "continue"] = Field(
         "stop", description="hopf: at a Bogdanov-Takens point the curve turns into neutral saddles (kappa < 0); "
                             "'stop' ends it there (a codimension-2 end), 'continue' follows the neutral saddles")
@@ -200,6 +203,12 @@ class BoundaryStudy(StudyBase):
             errors.extend(self._curve_errors(i, c, model, plane_params))
             if ids.count(ids[i]) > 1 and ids.index(ids[i]) < i:
                 errors.append((("curves", i, "id"), f"curve id '{ids[i]}' used twice"))
+        known = [v.name for v in self.variant_list()]
+        for i, c in enumerate(self.curves):
+            for k, name in enumerate(c.variants or []):
+                if name not in known:
+                    errors.append((("curves", i, "variants", k),
+                                   f"unknown variant '{name}' (known: {', '.join(known)})"))
         vnames = []
         for j, v in enumerate(self.variants):
             if v.name in vnames:

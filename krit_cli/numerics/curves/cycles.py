@@ -170,7 +170,8 @@ class LPCSettings:
     ds_min: float = 1e-6
     ds_max: float = 0.1
     max_points: int = 300
-    newton_tol: float = 1e-10  # on |Phi|_inf, |g| and the update (relative to 1 + |z|_inf)
+    newton_tol: float = 1e-10  # on |Phi|_inf (rows of state a relative to 1 + max|x_a|), |g|, and the update
+    #                            (relative to 1 + |z|_inf)
     max_newton_iter: int = 10
     pa_min: float = -np.inf
     pa_max: float = np.inf
@@ -189,7 +190,7 @@ class LPCPoint:
     pa: float
     pb: float
     g: float  # test function at the converged point (~0)
-    residual: float
+    residual: float  # scaled residual (see _System.scaled)
     iterations: int
 
     @property
@@ -257,6 +258,14 @@ class _System:
             h = self.mesh[j + 1] - self.mesh[j]
             wn[j * ncol: (j + 1) * ncol + 1] += h / ncol * np.r_[0.5, np.ones(ncol - 1), 0.5]
         self.W = np.concatenate([np.repeat(wn, n), [0.0, 1.0, 1.0]])
+
+    def scaled(self, F, z) -> float:
+        """max |F| with the rows of state a divided by 1 + max_t |x_a| (the rounding floor of a
+        row grows with the size of its state: a thrust of 4e4 N beside angles in rad)."""
+        U = z[: self.nU].reshape(self.nnodes, self.n)
+        sc = 1.0 + np.abs(U).max(axis=0)
+        r = np.abs(F[: self.nU]).reshape(self.nnodes, self.n) / sc
+        return float(max(r.max(), abs(F[self.nU])))
 
     def set_phase_reference(self, Uprev):
         bUo = np.zeros((2, self.nnodes, self.n))
@@ -326,7 +335,7 @@ def _newton(sysm, z, c, tw, arc_target, s: LPCSettings):
         psi = sysm.solve_t(lu, e_a)[:Nu]
         # g_z = -d/d eps [Phi_z(z + eps vhat)^T psi] (central difference along (v, v_a, 0))
         vh = np.concatenate([v, [0.0]])
-        eps = s.fd_rel * (1.0 + np.abs(z).max()) / max(np.abs(vh).max(), 1e-300)
+        eps = _fd_step(s.fd_rel, z, vh)
         _, Jp = sysm.phi(z + eps * vh)
         _, Jm = sysm.phi(z - eps * vh)
         gz = -(Jp.T @ psi - Jm.T @ psi) / (2.0 * eps)
@@ -342,16 +351,23 @@ def _newton(sysm, z, c, tw, arc_target, s: LPCSettings):
         dz = np.concatenate([X0 + db * X1 + sc * v, [db]])
         z = z + dz
         small = np.abs(dz).max() <= s.newton_tol * (1.0 + np.abs(z).max())
-        if small and np.abs(F).max() <= 1e3 * s.newton_tol:
+        if small and sysm.scaled(F, z) <= 1e3 * s.newton_tol:
             F2, J2 = sysm.phi(z)
             lu2 = sysm.factor(J2, c)
             R2 = np.zeros(Nu + 1)
             R2[Nu] = 1.0
             v2 = sysm.solve(lu2, R2)
             g2 = v2[Nu]
-            if np.abs(F2).max() <= s.newton_tol * 10 and abs(g2) <= s.newton_tol * 10:
+            if sysm.scaled(F2, z) <= s.newton_tol * 10 and abs(g2) <= s.newton_tol * 10:
                 return z, True, it, g2, (v2, lu2, J2)
     return z, False, s.max_newton_iter, np.nan, None
+
+
+def _fd_step(rel, z, d):
+    """Step along d with eps |d_i| <= rel max(1, |z_i|) for every component (states of very
+    different scales: an angle in rad beside a thrust in N)."""
+    r = np.abs(d) / np.maximum(1.0, np.abs(z))
+    return rel / max(float(r.max()), 1e-300)
 
 
 def _tangent(sysm, z, c, tw_prev, data, s):
@@ -366,7 +382,7 @@ def _tangent(sysm, z, c, tw_prev, data, s):
     e_a[Nu] = 1.0
     psi = sysm.solve_t(lu, e_a)[:Nu]
     vh = np.concatenate([v, [0.0]])
-    eps = s.fd_rel * (1.0 + np.abs(z).max()) / max(np.abs(vh).max(), 1e-300)
+    eps = _fd_step(s.fd_rel, z, vh)
     _, Jp = sysm.phi(z + eps * vh)
     _, Jm = sysm.phi(z - eps * vh)
     gz = -(Jp.T @ psi - Jm.T @ psi) / (2.0 * eps)
@@ -475,7 +491,7 @@ def correct_lpc_point(funcs, mesh, U, T, p, ia, ib, ncol, settings: LPCSettings 
 def _point(sysm, z, g, it) -> LPCPoint:
     U, T, p = sysm.split(z)
     F, _ = sysm.phi(z, with_jac=False)
-    return LPCPoint(U.copy(), T, float(p[sysm.ia]), float(p[sysm.ib]), float(g), float(np.abs(F).max()), int(it))
+    return LPCPoint(U.copy(), T, float(p[sysm.ia]), float(p[sysm.ib]), float(g), sysm.scaled(F, z), int(it))
 
 
 def _signed_overlap(q0: LPCPoint, q1: LPCPoint, sysm) -> float:
