@@ -1,5 +1,6 @@
 """Codimension-2 curves in two parameters: folds and Hopf points of equilibria continued by
-minimally augmented systems, with CP / BT / ZH / GH / HH points on them."""
+minimally augmented systems, with CP / BT / ZH / GH / HH points on them; folds of cycles (LPC)
+on the collocation discretisation (cycles)."""
 
 from .._lazy import lazy_exports
 
@@ -10,6 +11,10 @@ _EXPORTS = {
     "CurveSpecialKind": ".continuation",
     "continue_fold_curve": ".continuation",
     "continue_hopf_curve": ".continuation",
+    "LPCSettings": ".cycles",
+    "LPCCurve": ".cycles",
+    "continue_lpc_curve": ".cycles",
+    "correct_lpc_point": ".cycles",
 }
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

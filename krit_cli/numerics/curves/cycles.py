@@ -20,8 +20,9 @@ where g is the a-component of the solution of the bordered system
 with c the one-parameter tangent at the previous point (fixed during a step). The matrix A on the
 left is the Jacobian of one-parameter orbit continuation in a, regular at a nondegenerate LPC
 (where Phi_u is singular, v is its null vector and v_a = 0). Its gradient is
-g_z = -psi^T (Phi_(u,a))_z v with A^T [psi; .] = e_a, evaluated as the central difference of
-Phi_z^T psi along (v, v_a, 0). A Newton step eliminates (u, a) with three solves by A
+g_z = -psi^T (Phi_(u,a))_z v with A^T [psi; .] = e_a, evaluated as the forward difference of
+Phi_z^T psi along (v, v_a, 0) (relative step ``fd_rel`` per component; g_z only steers Newton:
+the converged point solves g = 0 with g itself computed exactly). A Newton step eliminates (u, a) with three solves by A
 (right-hand sides -Phi, -Phi_b, e_last) and one transposed solve, leaving a 2 x 2 system in
 (delta b, c^T delta(u, a)) with the g row and the pseudo-arclength row.
 
@@ -337,8 +338,7 @@ def _newton(sysm, z, c, tw, arc_target, s: LPCSettings):
         vh = np.concatenate([v, [0.0]])
         eps = _fd_step(s.fd_rel, z, vh)
         _, Jp = sysm.phi(z + eps * vh)
-        _, Jm = sysm.phi(z - eps * vh)
-        gz = -(Jp.T @ psi - Jm.T @ psi) / (2.0 * eps)
+        gz = -(Jp.T @ psi - J.T @ psi) / eps  # forward difference: g_z only steers Newton
         gua, gb = gz[: Nu + 1], gz[Nu + 1]
         twua, twb = tw[: Nu + 1], tw[Nu + 1]
         arc = tw @ z - arc_target
@@ -384,8 +384,7 @@ def _tangent(sysm, z, c, tw_prev, data, s):
     vh = np.concatenate([v, [0.0]])
     eps = _fd_step(s.fd_rel, z, vh)
     _, Jp = sysm.phi(z + eps * vh)
-    _, Jm = sysm.phi(z - eps * vh)
-    gz = -(Jp.T @ psi - Jm.T @ psi) / (2.0 * eps)
+    gz = -(Jp.T @ psi - J.T @ psi) / eps
     gua, gb = gz[: Nu + 1], gz[Nu + 1]
     M = np.array([[gua @ X1 + gb, gua @ v], [tw_prev[: Nu + 1] @ X1 + tw_prev[Nu + 1], tw_prev[: Nu + 1] @ v]])
     db, sc = np.linalg.solve(M, np.array([0.0, 1.0]))
