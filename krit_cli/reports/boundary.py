@@ -184,7 +184,7 @@ def _figure(result):
                 ax.annotate(f"{c.id}: {h.reason}", (x[-1], y[-1]), fontsize=6, color="k",
                             xytext=(4, -8), textcoords="offset points")
         key = (c.type, c.variant)
-        if key not in seen:
+        if key not in seen and c.n_points:
             seen.add(key)
             name = {"hopf": "Hopf (equilibrium loses stability)", "fold": "fold of equilibria",
                     "lpc": "fold of cycles (closed orbit vanishes)"}.get(c.type, c.type)
