@@ -71,7 +71,7 @@ def test_ab_boundary_cusp_and_bt_against_closed_forms(ab_run):
     r, out = ab_run
     assert r.exit_code == 0, r.output
     assert sorted(f.name for f in out.iterdir()) == ["boundary.png", "codim2_points.csv", "curves.csv",
-                                                     "manifest.json"]
+                                                     "manifest.json", "turning_points.csv"]
     cps = _rows(out / "codim2_points.csv")
     cp = [c for c in cps if c["type"] == "CP"]
     assert len(cp) == 1 and cp[0]["located"] == "true"
@@ -228,7 +228,7 @@ def test_start_not_on_the_line_exits_1_with_everything_written(cli, write_study,
     r = cli("run", write_study(text), "--out", out, "--quiet")
     assert r.exit_code == 1, r.output
     assert sorted(f.name for f in out.iterdir()) == ["boundary.png", "codim2_points.csv", "curves.csv",
-                                                     "manifest.json"]
+                                                     "manifest.json", "turning_points.csv"]
     man = json.loads((out / "manifest.json").read_text())
     assert not man["ok"] and len(man["failures"]) == 1
     msg = man["failures"][0]
@@ -258,3 +258,24 @@ def test_lpc_curve_through_the_study_ends_at_the_gh_point_of_the_hopf_curve(cli,
     assert len(rows) > 20
     assert max(abs(_f(x, "test_lpc")) for x in rows) < 1e-8
     assert all(_f(x, "period [time]") > 0 and _f(x, "cycle_amplitude [internal units]") > 0 for x in rows)
+
+
+def test_turning_points_against_closed_forms(ab_run, cli, tmp_path):
+    # the fold curve turns in p1 at its cusp (p1 = (u2 - 1) e^-u2 is largest at u2 = 2): (e^-2, 16);
+    # the Hopf curve of the Bautin study turns in p2 where p2(u2) = 4 u2 (1 + E) / E, E = 4 (u2 - 1) - 1,
+    # is smallest: dp2/du2 = 0 at u2 = (5 + sqrt 5) / 4. Turning points are interpolated by a parabola
+    # through three curve points (O(step^3)); measured errors: fold 6e-6 in p1, 4e-4 in p2 (the curve
+    # is a cusp there); Hopf 2e-8 in p2, 2e-5 in p1.
+    r, out = ab_run
+    tps = _rows(out / "turning_points.csv")
+    fold_p1 = [t for t in tps if t["curve"] == "fold" and t["turns_in"] == "p1"]
+    assert len(fold_p1) == 1
+    assert abs(_f(fold_p1[0], "p1") - math.exp(-2)) < 2e-5 and abs(_f(fold_p1[0], "p2") - 16) < 2e-3
+    out2 = tmp_path / "bautin"
+    assert cli("run", STUDIES / "ab_bautin_boundary.yaml", "--out", out2, "--quiet").exit_code == 0
+    hopf_p2 = [t for t in _rows(out2 / "turning_points.csv") if t["curve"] == "hopf" and t["turns_in"] == "p2"]
+    assert len(hopf_p2) == 1
+    u2 = (5 + math.sqrt(5)) / 4
+    E = 4 * (u2 - 1) - 1
+    assert abs(_f(hopf_p2[0], "p2") - 4 * u2 * (1 + E) / E) < 2e-7
+    assert abs(_f(hopf_p2[0], "p1") - E * math.exp(-u2)) < 1e-4

@@ -1,5 +1,6 @@
 """Files of a ``boundary`` study: curves.csv (every point of every curve: states, the two plane
 parameters, Hopf frequency and period, test functions, stability of the equilibrium), codim2_points.csv,
+turning_points.csv,
 boundary.<fmt> (the plane in the style of Goman & Khramtsovsky 1998, fig. 9) and manifest.json.
 Interface units (degrees) throughout."""
 
@@ -154,6 +155,41 @@ def codim2_table(result):
     return header, rows
 
 
+def turning_points(result):
+    """[(BoundaryCurve, half, index, axis name, x, y)]: where a curve turns with respect to a plane
+    parameter (AUTO's turning points), i.e. where the increments of that coordinate change sign between
+    consecutive points; (x, y) at the vertex of the parabola through the three points around it
+    (interpolated, not Newton-located: accurate to O(step^3))."""
+    out = []
+    names = (result.study.plane.x.parameter, result.study.plane.y.parameter)
+    for c in result.curves:
+        for h in c.halves:
+            xy = np.asarray(h.xy) if h.xy is not None else np.zeros((0, 2))
+            if xy.shape[0] < 3:
+                continue
+            for k in range(2):
+                d = np.diff(xy[:, k])
+                for i in np.flatnonzero(d[:-1] * d[1:] < 0):
+                    j = i + 1  # the extreme point of the three (i, i+1, i+2)
+                    t = np.array([-1.0, 0.0, 1.0])
+                    ck = np.polyfit(t, xy[i:i + 3, k], 2)
+                    t0 = -ck[1] / (2 * ck[0]) if ck[0] != 0 else 0.0
+                    co = np.polyfit(t, xy[i:i + 3, 1 - k], 2)
+                    v = (np.polyval(ck, t0), np.polyval(co, t0))
+                    out.append((c, h, j, names[k], v[0] if k == 0 else v[1], v[1] if k == 0 else v[0]))
+    return out
+
+
+def turning_table(result):
+    qa, qb = result.model.parameters[result.ia], result.model.parameters[result.ib]
+    header = ["label", "curve", "curve_type", "variant", "direction", "index", "turns_in", qa.label(), qb.label()]
+    rows = []
+    for i, (c, h, j, name, x, y) in enumerate(turning_points(result), start=1):
+        rows.append([f"TP{i}", c.id, c.type, c.variant, h.direction, j, name, _num(to_interface(x, qa.unit)),
+                     _num(to_interface(y, qb.unit))])
+    return header, rows
+
+
 def _figure(result):
     from matplotlib.lines import Line2D
 
@@ -260,7 +296,8 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
     for _, _, _, s in label_codim2(result):
         counts[s.kind.name] = counts.get(s.kind.name, 0) + 1
     return manifest_frame(result, model, result.p, meta, files,
-                          plane={"x": qa.name, "y": qb.name}, variants=variants, curves=curves, codim2_points=counts)
+                          plane={"x": qa.name, "y": qb.name}, variants=variants, curves=curves, codim2_points=counts,
+                          turning_points=len(turning_points(result)))
 
 
 @register_report("boundary")
@@ -269,6 +306,7 @@ def write(result, out_dir, meta: dict | None = None) -> list[str]:
     out = ReportFiles(out_dir, meta)
     out.table("curves.csv", *curves_table(result))
     out.table("codim2_points.csv", *codim2_table(result))
+    out.table("turning_points.csv", *turning_table(result))
     out.lap("tables")
     out.figure("boundary", _figure(result))
     out.lap("figure")
