@@ -280,7 +280,8 @@ class _System:
         return U, float(z[self.nU]), p
 
     def phi(self, z, with_jac=True):
-        from scipy.sparse import csc_matrix
+        """Phi at z and, with ``with_jac``, its Jacobian as a COO matrix (no duplicate entries)."""
+        from scipy.sparse import coo_matrix
 
         U, T, p = self.split(z)
         F = np.zeros(self.Nu)
@@ -288,21 +289,32 @@ class _System:
                            self.ib, self.L, self.D, self.phw, F, self.rows, self.cols, self.vals, with_jac)
         if not with_jac:
             return F, None
-        J = csc_matrix((self.vals[:nnz].copy(), (self.rows[:nnz].copy(), self.cols[:nnz].copy())),
+        J = coo_matrix((self.vals[:nnz].copy(), (self.rows[:nnz].copy(), self.cols[:nnz].copy())),
                        shape=(self.Nu, self.Nu + 2))
         return F, J
 
+    def column(self, J, k) -> np.ndarray:
+        """Column k of the COO Jacobian as a dense vector."""
+        out = np.zeros(self.Nu)
+        sel = J.col == k
+        out[J.row[sel]] = J.data[sel]
+        return out
+
     def factor(self, J, c):
-        """SuperLU of A = [Phi_(u,a); c^T] (the border row scaled down, see module docstring)."""
-        from scipy.sparse import csc_matrix, vstack
+        """SuperLU of A = [Phi_(u,a); c^T] (the dense phase and border rows scaled down, see module
+        docstring), assembled from the triplets in one conversion."""
+        from scipy.sparse import csc_matrix
         from scipy.sparse.linalg import splu
 
-        scale = 1e-6 / max(np.abs(c).max(), 1e-300)
-        self.row_scale = np.ones(self.Nu + 1)
-        self.row_scale[self.Nu - 1] = 1e-6 / max(np.abs(self.phw).max(), 1e-300)  # the dense phase row
-        self.row_scale[self.Nu] = scale
-        A = vstack([J[:, : self.Nu + 1], csc_matrix(c[None, :])], format="csc")
-        A = csc_matrix(A.multiply(self.row_scale[:, None]))
+        Nu = self.Nu
+        self.row_scale = np.ones(Nu + 1)
+        self.row_scale[Nu - 1] = 1e-6 / max(np.abs(self.phw).max(), 1e-300)  # the dense phase row
+        self.row_scale[Nu] = 1e-6 / max(np.abs(c).max(), 1e-300)
+        sel = J.col <= Nu
+        r = np.concatenate([J.row[sel], np.full(Nu + 1, Nu)])
+        k = np.concatenate([J.col[sel], np.arange(Nu + 1)])
+        d = np.concatenate([J.data[sel] * self.row_scale[J.row[sel]], c * self.row_scale[Nu]])
+        A = csc_matrix((d, (r, k)), shape=(Nu + 1, Nu + 1))
         self.factorizations += 1
         return splu(A, permc_spec="COLAMD")
 
@@ -325,7 +337,7 @@ def _newton(sysm, z, c, tw, arc_target, s: LPCSettings):
         if not np.all(np.isfinite(F)):
             return z, False, it, np.nan, None
         lu = sysm.factor(J, c)
-        Jb = J[:, Nu + 1].toarray().ravel()
+        Jb = sysm.column(J, Nu + 1)
         R = np.zeros((Nu + 1, 3))
         R[:Nu, 0] = -F
         R[:Nu, 1] = -Jb
@@ -374,7 +386,7 @@ def _tangent(sysm, z, c, tw_prev, data, s):
     """Tangent of the LPC curve at a converged z (solves [Phi_z; g_z; tw_prev^T] t = e_last)."""
     v, lu, J = data
     Nu = sysm.Nu
-    Jb = J[:, Nu + 1].toarray().ravel()
+    Jb = sysm.column(J, Nu + 1)
     R = np.zeros((Nu + 1, 1))
     R[:Nu, 0] = -Jb
     X1 = sysm.solve(lu, R)[:, 0]
