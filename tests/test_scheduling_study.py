@@ -1,0 +1,88 @@
+"""The `scheduling` study kind: bad input located (exit 2), a planar closed-form study that passes
+(margin 0.5 = distance from the cycle r = 1 to the square |x| <= 1.5) and one that fails (exit 1),
+the shipped studies validate."""
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+STUDIES = Path(__file__).resolve().parents[1] / "studies"
+
+GOOD = """
+    kind: scheduling
+    name: {name}
+    model: hopf_normal_form
+    parameters: {{mu: 1.0, omega: 2.0, c: -1.0, d: 0.0}}
+    reference_equilibrium: {{x1: 0.0, x2: 0.0}}
+    schedule: {{gain: mu, inside: -1.0, outside: 1.0, states: [x1, x2]}}
+    region:
+      polygon: [[-{h}, -{h}], [{h}, -{h}], [{h}, {h}], [-{h}, {h}], [-{h}, -{h}]]
+    outside_attractor: {{orbit: {{x1: 1.0}}, period: 3.14159, settle_periods: 5}}
+    checks:
+      orbit_points: 20
+      map: {{ranges: {{x1: [-3, 3], x2: [-3, 3]}}, resolution: [9, 9]}}
+      ensemble: {{starts: 50, box: {{x1: 3.0, x2: 3.0}}, seed: 3, excursion_sample: 10}}
+    integration: {{rtol: 1.0e-9, atol: 1.0e-11, t_max: 60.0}}
+    neighbourhoods: {{r_max: 0.5}}
+"""
+
+
+def _checks(out):
+    return {r["check"]: r for r in csv.DictReader(open(out / "check.csv"))}
+
+
+def test_planar_schedule_passes_with_closed_form_margin(cli, tmp_path, write_study):
+    study = write_study(GOOD.format(name="good", h=1.5))
+    out = tmp_path / "out"
+    r = cli("run", study, "--out", out, "--quiet")
+    assert r.exit_code == 0, r.stderr
+    m = json.loads((out / "manifest.json").read_text())
+    assert m["margin"]["abs"] == pytest.approx(0.5, abs=2e-4)  # orbit profile sampled at 400 points
+    assert m["margin"]["rel"] == pytest.approx(0.5 / 3.0, abs=1e-4)
+    c = _checks(out)
+    assert all(v["verdict"] in ("PASS", "") for v in c.values())
+    assert m["ensemble"]["converged"] == 50
+
+
+def test_planar_schedule_fails_when_cycle_leaves_s(cli, tmp_path, write_study):
+    study = write_study(GOOD.format(name="bad", h=0.5))
+    out = tmp_path / "out"
+    r = cli("run", study, "--out", out, "--quiet")
+    assert r.exit_code == 1
+    assert "is not inside S in projection" in r.stderr
+    assert "random starts do not converge" in r.stderr
+    rows = list(csv.DictReader(open(out / "failing_trajectories.csv")))
+    assert rows  # failing starts kept with their trajectories
+
+
+@pytest.mark.parametrize("edit, message", [
+    (("gain: mu", "gain: muu"), "schedule.gain: unknown parameter 'muu'"),
+    (("states: [x1, x2]}", "states: [x1, x9]}"), "schedule.states[1]: unknown state 'x9'"),
+    (("[-1.5, 1.5], [-1.5, -1.5]]", "[-1.5, 1.5]]"), "polygon not closed"),
+    (("[[-1.5, -1.5], [1.5, -1.5], [1.5, 1.5], [-1.5, 1.5], [-1.5, -1.5]]",
+      "[[-1.5, -1.5], [1.5, 1.5], [1.5, -1.5], [-1.5, 1.5], [-1.5, -1.5]]"), "polygon crosses itself"),
+])
+def test_bad_input_is_located(cli, write_study, edit, message):
+    text = GOOD.format(name="x", h=1.5).replace(*edit)
+    r = cli("validate", write_study(text))
+    assert r.exit_code == 2
+    assert message in r.stderr, r.stderr
+    assert "study.yaml:" in r.stderr
+
+
+def test_unknown_basin_attractor_is_refused(cli, write_study):
+    text = GOOD.format(name="x", h=1.5).replace(
+        "  polygon: [[-1.5, -1.5], [1.5, -1.5], [1.5, 1.5], [-1.5, 1.5], [-1.5, -1.5]]",
+        "  basin:\n        attractor: E9\n        ranges: {x1: [-2, 2], x2: [-2, 2]}\n"
+        "        attractors: [{name: E1, equilibrium: {x1: 0.0}}]")
+    r = cli("validate", write_study(text))
+    assert r.exit_code == 2
+    assert "region.basin.attractor: no attractor named 'E9'" in r.stderr, r.stderr
+
+
+def test_shipped_scheduling_studies_validate(cli):
+    for name in ("fig14_scheduling_region", "fig15_time_histories", "scheduling_global_check"):
+        r = cli("validate", STUDIES / f"{name}.yaml")
+        assert r.exit_code == 0, r.stderr
