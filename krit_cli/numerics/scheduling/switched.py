@@ -30,10 +30,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..trajectories import integrate as _it
+from ..trajectories import kernels as _k
+from . import kernels as _kern
 from .regions import pack_region, region_value, signed_distance, with_region
 
 #: status of a run stopped after ``max_switches`` switches (chattering along the boundary)
-CHATTERING = 100
+CHATTERING = _kern.CHATTERING
 INSIDE = 1
 OUTSIDE = 0
 
@@ -110,11 +112,12 @@ class ScheduledTrajectory:
     n_rhs: int
     n_steps: int
     segments: int = 1
+    total_switches: int = -1  # all switches (switch_t keeps the first max_recorded)
     notes: list = field(default_factory=list)
 
     @property
     def n_switches(self) -> int:
-        return int(self.switch_t.size)
+        return int(self.total_switches) if self.total_switches >= 0 else int(self.switch_t.size)
 
     @property
     def converged(self) -> bool:
@@ -129,71 +132,68 @@ def _integrator_kwargs(kw: dict) -> dict:
     return kw
 
 
+def _arrays(funcs, schedule, p, converge, n, integrator):
+    """(rhs, jac, has_jac, p_in, p_out, iopt, fopt, ellipsoid arrays) for the compiled loop."""
+    kw = _integrator_kwargs(integrator)
+    rhs, jac, has_jac = _it._unpack_funcs(funcs)
+    p = np.ascontiguousarray(p, dtype=np.float64).ravel()
+    _check(schedule, n, p.size)
+    iopt, fopt = _it._options(kw.get("method", "dopri5"), kw.get("rtol", 1e-8), kw.get("atol", 1e-10),
+                              kw.get("max_steps", 1_000_000), kw.get("h0"), kw.get("hmax"), kw.get("bound", 1e8),
+                              True, 1, False, None)
+    if converge is None:
+        ell = (np.zeros((0, n)), np.zeros((0, n, n)), np.zeros(0))
+    else:
+        ell, _, _ = _it._stop_arrays(_it.StopSet(ellipsoids=converge), n)
+    return (rhs, jac, has_jac, schedule.params(p, INSIDE), schedule.params(p, OUTSIDE), iopt, fopt, ell)
+
+
 def scheduled_integrate(funcs, x0, p, schedule: Schedule, t_span, *, t_eval=None, converge=None,
-                        **integrator) -> ScheduledTrajectory:
+                        max_recorded: int = 100_000, **integrator) -> ScheduledTrajectory:
     """Integrate the scheduled loop over ``t_span`` (forward). ``converge``: an EllipsoidStop
     checked in the inside mode only (an invariant neighbourhood of the inside law's
-    equilibrium lying in S: entering it ends the run as ENTERED). ``t_eval``: output times;
-    without it every accepted step of every segment is returned."""
-    kw = _integrator_kwargs(integrator)
+    equilibrium lying in S: entering it ends the run as ENTERED). ``t_eval``: output times
+    (default 1001 equally spaced); samples stop at the run's end. The first ``max_recorded``
+    switches are kept with their states (all are counted)."""
     x = np.ascontiguousarray(x0, dtype=np.float64).ravel().copy()
-    p = np.ascontiguousarray(p, dtype=np.float64).ravel()
-    _check(schedule, x.size, p.size)
-    t_cur, t1 = float(t_span[0]), float(t_span[1])
-    if not t1 > t_cur:
-        raise ValueError("scheduled integration runs forward: t_span[1] > t_span[0]")
-    te = None if t_eval is None else np.ascontiguousarray(t_eval, dtype=np.float64).ravel()
-    params = {m: schedule.params(p, m) for m in (INSIDE, OUTSIDE)}
-    region = _it.RegionEvent(region_value)
-    mode = int(schedule.initial_mode(x))
-    ts, xs, ms = [], [], []
-    sw_t, sw_x, sw_to = [], [], []
-    sliding, last_switch = 0.0, t_cur
-    n_rhs = n_steps = segments = 0
-    while True:
-        segments += 1
-        stop = _it.StopSet(ellipsoids=converge if mode == INSIDE else None, region=region)
-        n_ell = 0 if (converge is None or mode != INSIDE) else np.atleast_2d(converge.centers).shape[0]
-        seg_te = None
-        if te is not None:
-            seg_te = te[te > t_cur] if segments > 1 else te[te >= t_cur]
-        tr = _it.integrate(funcs, x, params[mode], (t_cur, t1), t_eval=seg_te, stop=stop, **kw)
-        n_rhs += tr.n_rhs
-        n_steps += tr.n_steps
-        ts.append(tr.t)
-        xs.append(tr.x)
-        ms.append(np.full(tr.t.size, mode, dtype=np.int64))
-        x = tr.x_final.copy()
-        t_cur = tr.t_final
-        switched = tr.status == _it.ENTERED and tr.attractor == n_ell
-        if not switched:
-            status, message = tr.status, tr.message
-            if tr.status == _it.ENTERED:
-                message = f"converged (entered the equilibrium's neighbourhood) at t = {t_cur:.6g}"
-            break
-        dwell = t_cur - last_switch
-        if sw_t and dwell < schedule.slide_dwell:
-            sliding += dwell
-        last_switch = t_cur
-        mode = OUTSIDE if mode == INSIDE else INSIDE
-        sw_t.append(t_cur)
-        sw_x.append(x.copy())
-        sw_to.append(mode)
-        if len(sw_t) >= schedule.max_switches:
-            status = CHATTERING
-            message = (f"chattering: {len(sw_t)} switches (max_switches) by t = {t_cur:.6g}, sliding time "
-                       f"{sliding:.6g}")
-            break
-        if t_cur >= t1:
-            status, message = _it.T_END, f"reached t_end at t = {t_cur:.6g}"
-            break
     n = x.size
-    return ScheduledTrajectory(
-        t=np.concatenate(ts) if ts else np.zeros(0), x=np.vstack(xs) if xs else np.zeros((0, n)),
-        mode=np.concatenate(ms) if ms else np.zeros(0, dtype=np.int64), status=int(status), message=message,
-        t_final=float(t_cur), x_final=x, final_mode=mode, switch_t=np.asarray(sw_t, dtype=np.float64),
-        switch_x=np.asarray(sw_x, dtype=np.float64).reshape(-1, n), switch_to=np.asarray(sw_to, dtype=np.int64),
-        sliding_time=float(sliding), n_rhs=n_rhs, n_steps=n_steps, segments=segments)
+    rhs, jac, has_jac, p_in, p_out, iopt, fopt, (ec, eP, el) = _arrays(funcs, schedule, p, converge, n, integrator)
+    t0, t1 = float(t_span[0]), float(t_span[1])
+    if not t1 > t0:
+        raise ValueError("scheduled integration runs forward: t_span[1] > t_span[0]")
+    te = np.linspace(t0, t1, 1001) if t_eval is None else np.ascontiguousarray(t_eval, dtype=np.float64).ravel()
+    if te.size and (np.any(np.diff(te) < 0) or te[0] < t0 or te[-1] > t1):
+        raise ValueError("t_eval must be increasing and inside t_span")
+    out_t = np.empty(te.size)
+    out_x = np.empty((te.size, n))
+    out_m = np.empty(te.size, dtype=np.int64)
+    cap = int(max_recorded)
+    sw_t = np.empty(cap)
+    sw_x = np.empty((cap, n))
+    sw_to = np.empty(cap, dtype=np.int64)
+    x_end = np.empty(n)
+    stats = np.zeros(_k.ST_LEN, dtype=np.int64)
+    res = np.zeros(2)
+    mode0 = int(schedule.initial_mode(x))
+    status, n_sw, mode = _kern.scheduled_single_entry(
+        rhs, jac, has_jac, region_value, x, p_in, p_out, mode0, t0, t1, iopt, fopt, te, ec, eP, el,
+        int(schedule.max_switches), float(schedule.slide_dwell), out_t, out_x, out_m, sw_t, sw_x, sw_to, x_end,
+        stats, res)
+    m = int(stats[_k.ST_NOUT])
+    k = min(int(n_sw), cap)
+    t_end, sliding = float(res[0]), float(res[1])
+    if status == CHATTERING:
+        message = f"chattering: {n_sw} switches (max_switches) by t = {t_end:.6g}, sliding time {sliding:.6g}"
+    elif status == _it.ENTERED:
+        message = f"converged (entered the equilibrium's neighbourhood) at t = {t_end:.6g}"
+    else:
+        message = _it.status_message(int(status), -1, t_end)
+    tr = ScheduledTrajectory(t=out_t[:m].copy(), x=out_x[:m].copy(), mode=out_m[:m].copy(), status=int(status),
+                             message=message, t_final=t_end, x_final=x_end, final_mode=int(mode),
+                             switch_t=sw_t[:k].copy(), switch_x=sw_x[:k].copy(), switch_to=sw_to[:k].copy(),
+                             sliding_time=sliding, n_rhs=int(stats[_k.ST_NRHS]), n_steps=int(stats[_k.ST_NSTEPS]),
+                             segments=int(n_sw) + 1, total_switches=int(n_sw))
+    return tr
 
 
 # ------------------------------------------------------------------------------------------
@@ -223,72 +223,36 @@ class ScheduledEnsemble:
 
 def scheduled_ensemble(funcs, X0, p, schedule: Schedule, t_end: float, *, converge=None, chunk: int = 4,
                        progress=None, **integrator) -> ScheduledEnsemble:
-    """Every row of X0 integrated from t = 0 by :func:`scheduled_integrate` semantics, in rounds:
-    each round integrates all runs of one mode in parallel (:func:`integrate_ensemble`) until
-    their next switch, convergence (``converge`` in the inside mode) or the end of the time
-    left. Runs of one round share the longest time left; a run whose event falls after its own
-    t_end is cut there (status T_END, time t_end, state the one at the event: a run that is
-    still switching at t_end). Each run's switches and sliding time are counted as in the
-    single run."""
+    """Every row of X0 integrated from t = 0 to ``t_end`` as :func:`scheduled_integrate` does
+    (same compiled loop, in parallel over numba threads; no samples kept)."""
     import time as _time
 
-    kw = _integrator_kwargs(integrator)
+    import numba
+
     t_start = _time.perf_counter()
-    X = np.array(np.atleast_2d(X0), dtype=np.float64, copy=True)
-    p = np.ascontiguousarray(p, dtype=np.float64).ravel()
+    X = np.ascontiguousarray(np.atleast_2d(X0), dtype=np.float64)
     N, n = X.shape
-    _check(schedule, n, p.size)
-    T = float(t_end)
-    t = np.zeros(N)
-    mode = schedule.initial_mode(X)
-    active = np.ones(N, dtype=bool)
-    status = np.full(N, -1, dtype=np.int64)
-    n_sw = np.zeros(N, dtype=np.int64)
-    last = np.zeros(N)
-    slide = np.zeros(N)
-    n_rhs = np.zeros(N, dtype=np.int64)
-    n_steps = np.zeros(N, dtype=np.int64)
-    params = {m: schedule.params(p, m) for m in (INSIDE, OUTSIDE)}
-    region = _it.RegionEvent(region_value)
-    rounds = 0
-    while active.any():
-        rounds += 1
-        for m in (INSIDE, OUTSIDE):
-            idx = np.nonzero(active & (mode == m))[0]
-            if idx.size == 0:
-                continue
-            use_conv = converge is not None and m == INSIDE
-            n_ell = np.atleast_2d(converge.centers).shape[0] if use_conv else 0
-            stop = _it.StopSet(ellipsoids=converge if use_conv else None, region=region)
-            left = T - t[idx]
-            ens = _it.integrate_ensemble(funcs, X[idx], params[m], float(left.max()), stop=stop, chunk=chunk, **kw)
-            n_rhs[idx] += ens.n_rhs
-            n_steps[idx] += ens.n_steps
-            late = ens.t > left * (1.0 + 1e-12)
-            t_new = t[idx] + np.minimum(ens.t, left)
-            X[idx] = ens.x
-            t[idx] = t_new
-            sw = (ens.status == _it.ENTERED) & (ens.attractor == n_ell) & ~late
-            done = ~sw
-            st = np.where(late, _it.T_END, ens.status)
-            status[idx[done]] = st[done]
-            active[idx[done]] = False
-            k = idx[sw]
-            dwell = t[k] - last[k]
-            slide[k] += np.where((n_sw[k] > 0) & (dwell < schedule.slide_dwell), dwell, 0.0)
-            last[k] = t[k]
-            n_sw[k] += 1
-            mode[k] = 1 - mode[k]
-            chat = k[n_sw[k] >= schedule.max_switches]
-            status[chat] = CHATTERING
-            active[chat] = False
-            tup = k[(t[k] >= T) & active[k]]
-            status[tup] = _it.T_END
-            active[tup] = False
-        if progress:
-            progress("scheduled ensemble", int(N - active.sum()), N)
-    return ScheduledEnsemble(X, t, status, n_sw, slide, mode, n_rhs, n_steps, rounds,
-                             _time.perf_counter() - t_start)
+    rhs, jac, has_jac, p_in, p_out, iopt, fopt, (ec, eP, el) = _arrays(funcs, schedule, p, converge, n, integrator)
+    mode0 = np.ascontiguousarray(schedule.initial_mode(X), dtype=np.int64)
+    X_end = np.empty((N, n))
+    t_out = np.empty(N)
+    status = np.empty(N, dtype=np.int64)
+    n_sw = np.empty(N, dtype=np.int64)
+    slide = np.empty(N)
+    fmode = np.empty(N, dtype=np.int64)
+    stats = np.zeros((N, _k.ST_LEN), dtype=np.int64)
+    old = numba.get_parallel_chunksize()
+    numba.set_parallel_chunksize(max(1, min(chunk, N // (4 * numba.get_num_threads()) or 1)))
+    try:
+        _kern.scheduled_ensemble_entry(rhs, jac, has_jac, region_value, X, p_in, p_out, mode0, float(t_end), iopt,
+                                       fopt, ec, eP, el, int(schedule.max_switches), float(schedule.slide_dwell),
+                                       X_end, t_out, status, n_sw, slide, fmode, stats)
+    finally:
+        numba.set_parallel_chunksize(old)
+    if progress:
+        progress("scheduled ensemble", N, N)
+    return ScheduledEnsemble(X_end, t_out, status, n_sw, slide, fmode, stats[:, _k.ST_NRHS].copy(),
+                             stats[:, _k.ST_NSTEPS].copy(), 1, _time.perf_counter() - t_start)
 
 
 def status_text(status: int) -> str:
