@@ -86,3 +86,41 @@ def test_shipped_scheduling_studies_validate(cli):
     for name in ("fig14_scheduling_region", "fig15_time_histories", "scheduling_global_check"):
         r = cli("validate", STUDIES / f"{name}.yaml")
         assert r.exit_code == 0, r.stderr
+
+
+def test_simulation_schedule_switch_at_the_closed_form_time(cli, tmp_path, write_study):
+    # omega = d = 0: x1' = x1 (mu - x1^2) on the x1 axis; mu = 1 outside |x| <= 1.5, -1 inside.
+    # From x1 = 2 the boundary x1 = 1.5 is reached at ts = -ln((1/1.5^2 - 1)/(1/2^2 - 1))/2, then
+    # 1/x1^2 + 1 = (1/1.5^2 + 1) exp(2 (t - ts)).
+    study = write_study("""
+        kind: simulation
+        name: sim_sched
+        model: hopf_normal_form
+        parameters: {mu: 1.0, omega: 0.0, c: -1.0, d: 0.0}
+        initial_conditions:
+          - {label: r2, state: {x1: 2.0, x2: 0.0}}
+        time: {t_end: 2.0, samples: 201}
+        integrator: {rtol: 1.0e-11, atol: 1.0e-13}
+        schedule:
+          gain: mu
+          inside: -1.0
+          outside: 1.0
+          states: [x1, x2]
+          polygon: [[-1.5, -1.5], [1.5, -1.5], [1.5, 1.5], [-1.5, 1.5], [-1.5, -1.5]]
+    """)
+    out = tmp_path / "out"
+    r = cli("run", study, "--out", out, "--quiet")
+    assert r.exit_code == 0, r.stderr
+    rows = list(csv.DictReader(open(out / "time_histories.csv")))
+    summary = list(csv.DictReader(open(out / "summary.csv")))
+    assert "1 switches" in summary[0]["message"]
+    import math
+
+    ts = -0.5 * math.log((1 / 1.5**2 - 1) / (1 / 2.0**2 - 1))
+    for row in rows:
+        t, x1 = float(row["t [s]"]), float(row["x1"] if "x1" in row else row["x1 [-]"])
+        if t <= ts:
+            exact = 1.0 / math.sqrt(1.0 + (1 / 2.0**2 - 1) * math.exp(-2 * t))
+        else:
+            exact = 1.0 / math.sqrt((1 / 1.5**2 + 1) * math.exp(2 * (t - ts)) - 1)
+        assert x1 == pytest.approx(exact, rel=1e-8), t

@@ -354,7 +354,7 @@ def test_invalid_simulation_studies_exit_2_located(cli, tmp_path, write_study):
         "both_grids": ":5:7: time: give either 'samples' or 'dt_output', not both",
         "phase": ":6:21: plot.phase[0][1]: unknown state 'y'",
         "method": ":6:22: integrator.method: expected 'dopri5' or 'rosenbrock', found 'rk4'",
-        "schedule": ":6:11: schedule: gain scheduling is not available yet",
+        "schedule": ":6:12: schedule.k: unknown key 'k'",
         "dup_label": ":5:13: initial_conditions[1].label: duplicate case label 'a' (also case 1)",
         "empty": ":3:21: initial_conditions: List should have at least 1 item",
         "perturb_only": ":4:5: initial_conditions[0]: 'perturbation' needs 'from_equilibrium'",

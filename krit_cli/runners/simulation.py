@@ -26,7 +26,7 @@ def status_name(code: int) -> str:
     from ..numerics.trajectories import integrate as it
 
     names = {it.T_END: "T_END", it.ENTERED: "ENTERED", it.DIVERGED: "DIVERGED", it.STEP_TOO_SMALL: "STEP_TOO_SMALL",
-             it.MAX_STEPS: "MAX_STEPS", it.EVENT: "EVENT", it.NONFINITE: "NONFINITE"}
+             it.MAX_STEPS: "MAX_STEPS", it.EVENT: "EVENT", it.NONFINITE: "NONFINITE", 100: "CHATTERING"}
     return names.get(int(code), f"STATUS_{int(code)}")
 
 
@@ -95,6 +95,30 @@ def initial_state(case, model, p, newton_tol: float):
     return x0, nr.x.copy(), nr.residual, ""
 
 
+def schedule_of(spec, model, p):
+    """numerics Schedule of a PolygonScheduleSpec (internal units) for the base parameters p."""
+    from ..numerics.scheduling.switched import Schedule
+
+    k = model.param_index(spec.gain)
+    i, j = model.state_index(spec.states[0]), model.state_index(spec.states[1])
+    qi, qj = model.states[i], model.states[j]
+    poly = np.asarray(spec.polygon[:-1], dtype=np.float64)
+    ring = np.column_stack([to_internal(poly[:, 0], qi.unit), to_internal(poly[:, 1], qj.unit)])
+    unit = model.parameters[k].unit
+    return Schedule(index=k, inside=float(to_internal(spec.inside, unit)), outside=float(to_internal(spec.outside, unit)),
+                    i=i, j=j, rings=[ring], hysteresis=float(to_internal(spec.hysteresis, qi.unit)),
+                    max_switches=spec.max_switches, slide_dwell=spec.slide_dwell)
+
+
+def _scheduled(study, model, x0, p, t_span, grid):
+    from ..numerics.scheduling.switched import scheduled_integrate
+
+    ig = study.integrator
+    sched = schedule_of(study.schedule, model, p)
+    return scheduled_integrate(model.funcs, x0, p, sched, t_span, t_eval=grid, method=ig.method, rtol=ig.rtol,
+                               atol=ig.atol, max_steps=ig.max_steps, bound=ig.bound, hmax=ig.hmax)
+
+
 @register_runner("simulation")
 def run(loaded, progress: Progress = no_progress) -> SimulationResult:
     """Integrate every case of a simulation study (see module docstring)."""
@@ -122,11 +146,16 @@ def run(loaded, progress: Progress = no_progress) -> SimulationResult:
             result.cases.append(cr)
             result.failures.append(f"case '{label}': {err}; not integrated")
             continue
-        tr = integrate(model.funcs, x0, p, t_span, method=ig.method, rtol=ig.rtol, atol=ig.atol, t_eval=grid,
-                       max_steps=ig.max_steps, bound=ig.bound, hmax=ig.hmax)
+        if study.schedule is None:
+            tr = integrate(model.funcs, x0, p, t_span, method=ig.method, rtol=ig.rtol, atol=ig.atol, t_eval=grid,
+                           max_steps=ig.max_steps, bound=ig.bound, hmax=ig.hmax)
+            message = tr.message
+        else:
+            tr = _scheduled(study, model, x0, p, t_span, grid)
+            message = f"{tr.message}; {tr.n_switches} switches, sliding time {tr.sliding_time:.6g} s"
         cr = CaseResult(
-            label, origin, p, x0, tr.t, tr.x, status_name(tr.status), tr.message, tr.t_final, tr.x_final,
-            n_rhs=tr.n_rhs, n_steps=tr.n_steps, n_rejected=tr.n_rejected, n_jac=tr.n_jac,
+            label, origin, p, x0, tr.t, tr.x, status_name(tr.status), message, tr.t_final, tr.x_final,
+            n_rhs=tr.n_rhs, n_steps=tr.n_steps, n_rejected=getattr(tr, "n_rejected", 0), n_jac=getattr(tr, "n_jac", 0),
             elapsed=time.perf_counter() - t0, equilibrium=eq, newton_residual=res,
         )
         result.cases.append(cr)

@@ -34,6 +34,14 @@ class ScheduleSpec(Strict):
     slide_dwell: PositiveFloat = Field(1e-3, description="a dwell shorter than this counts as sliding time [s]")
 
 
+class PolygonScheduleSpec(ScheduleSpec):
+    """A schedule over a polygon region (the `simulation` kind's ``schedule``)."""
+
+    polygon: list[tuple[float, float]] = Field(
+        ..., description="vertices [u, v] of S in the schedule's states, the last equal to the first "
+        "[interface units]")
+
+
 class BasinRegionSpec(Strict):
     """S = the traced domain of attraction of ``attractor`` on a basin map at the inside law."""
 
@@ -127,36 +135,16 @@ class SchedulingStudy(StudyBase):
     title: Optional[str] = Field(None, description="figure title prefix")
 
     def check(self, model) -> list[tuple[Loc, str]]:
-        from ..numerics.scheduling.regions import self_crossing
-
         errors = super().check(model)
         states, params = model.state_names, model.param_names
         sc = self.schedule
-        if sc.gain not in params:
-            errors.append((("schedule", "gain"), unknown_name("parameter", sc.gain, model.name, params)))
-        for k, name in enumerate(sc.states):
-            if name not in states:
-                errors.append((("schedule", "states", k), unknown_name("state", name, model.name, states)))
-        if sc.states[0] == sc.states[1]:
-            errors.append((("schedule", "states", 1), f"the two states must differ (both '{sc.states[0]}')"))
+        errors += schedule_errors(sc, model)
         for key in self.reference_equilibrium:
             if key not in states:
                 errors.append((("reference_equilibrium", key), unknown_name("state", key, model.name, states), "key"))
         r = self.region
         if r.polygon is not None:
-            poly = r.polygon
-            if len(poly) < 4:
-                errors.append((("region", "polygon"), f"a closed polygon needs at least 3 vertices and the first "
-                               f"repeated at the end, found {len(poly)} points"))
-            elif tuple(poly[0]) != tuple(poly[-1]):
-                errors.append((("region", "polygon", len(poly) - 1), f"polygon not closed: the last vertex "
-                               f"{list(poly[-1])} must equal the first {list(poly[0])}"))
-            else:
-                cross = self_crossing(poly[:-1])
-                if cross is not None:
-                    a, b = cross
-                    errors.append((("region", "polygon", b), f"polygon crosses itself: edge {a}-{a + 1} meets edge "
-                                   f"{b}-{(b + 1) % (len(poly) - 1)}"))
+            errors += polygon_errors(r.polygon, ("region", "polygon"))
         if r.basin is not None:
             b = r.basin
             names = [a.name for a in b.attractors]
@@ -203,6 +191,40 @@ class SchedulingStudy(StudyBase):
                     errors.append((("time_histories", "cases", i, "from_case"), f"expected an earlier case index "
                                    f"0..{i - 1}, found {case.from_case}"))
         return errors
+
+
+def schedule_errors(sc, model, loc=("schedule",)) -> list:
+    """Problems of a ScheduleSpec: unknown gain or states, equal states."""
+    errors = []
+    states, params = model.state_names, model.param_names
+    if sc.gain not in params:
+        errors.append(((*loc, "gain"), unknown_name("parameter", sc.gain, model.name, params)))
+    for k, name in enumerate(sc.states):
+        if name not in states:
+            errors.append(((*loc, "states", k), unknown_name("state", name, model.name, states)))
+    if sc.states[0] == sc.states[1]:
+        errors.append(((*loc, "states", 1), f"the two states must differ (both '{sc.states[0]}')"))
+    return errors
+
+
+def polygon_errors(poly, loc) -> list:
+    """Problems of a closed vertex list: too few points, not closed, self-crossing."""
+    from ..numerics.scheduling.regions import self_crossing
+
+    errors = []
+    if len(poly) < 4:
+        errors.append((loc, f"a closed polygon needs at least 3 vertices and the first repeated at the end, "
+                       f"found {len(poly)} points"))
+    elif tuple(poly[0]) != tuple(poly[-1]):
+        errors.append(((*loc, len(poly) - 1), f"polygon not closed: the last vertex {list(poly[-1])} must equal "
+                       f"the first {list(poly[0])}"))
+    else:
+        cross = self_crossing(poly[:-1])
+        if cross is not None:
+            a, b = cross
+            errors.append(((*loc, b), f"polygon crosses itself: edge {a}-{a + 1} meets edge "
+                           f"{b}-{(b + 1) % (len(poly) - 1)}"))
+    return errors
 
 
 def _ranges_errors(loc, ranges, axes, states, model_name):

@@ -16,6 +16,7 @@ from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_v
 
 from .common import Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
+from .scheduling import PolygonScheduleSpec, polygon_errors, schedule_errors
 
 MAX_SAMPLES = 2_000_000  # output samples per case (memory guard: n_states x 8 bytes each)
 
@@ -121,20 +122,14 @@ class SimulationStudy(StudyBase):
     initial_conditions: list[CaseSpec] = Field(..., min_length=1, description="the cases integrated")
     time: TimeSpec
     integrator: IntegratorSpec = Field(default_factory=IntegratorSpec)
-    schedule: Optional[Any] = Field(
-        None, description="reserved for gain scheduling (a later issue); must be absent or null for now"
+    schedule: Optional[PolygonScheduleSpec] = Field(
+        None, description="gain scheduling: `gain` = `inside` while (states[0], states[1]) is in the polygon, "
+        "`outside` elsewhere, switched by located events (see the `scheduling` kind)"
     )
     newton_tol: PositiveFloat = Field(
         1e-10, description="Newton tolerance on ||f(x)||_inf for from_equilibrium cases [internal units of dx/dt]"
     )
     plot: SimulationPlotSpec = Field(default_factory=SimulationPlotSpec)
-
-    @field_validator("schedule")
-    @classmethod
-    def _no_schedule_yet(cls, value):
-        if value is not None:
-            raise ValueError("gain scheduling is not available yet (reserved for a later version); remove 'schedule'")
-        return value
 
     def case_labels(self) -> list[str]:
         return [c.label if c.label else f"case {i + 1}" for i, c in enumerate(self.initial_conditions)]
@@ -142,6 +137,9 @@ class SimulationStudy(StudyBase):
     def check(self, model) -> list[tuple[Loc, str]]:
         errors = super().check(model)
         states, params = model.state_names, model.param_names
+        if self.schedule is not None:
+            errors += schedule_errors(self.schedule, model)
+            errors += polygon_errors(self.schedule.polygon, ("schedule", "polygon"))
         for i, case in enumerate(self.initial_conditions):
             for block in ("state", "from_equilibrium", "perturbation"):
                 for key in getattr(case, block) or {}:
