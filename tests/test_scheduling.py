@@ -227,3 +227,26 @@ def test_sliding_chatters_without_hysteresis_and_band_stops_it():
     assert tr.n_switches == 15
     band = tr.x[tr.t >= 0.5, 0]  # after the first switch x1 stays in the band [-h, 0]
     assert band.min() > -h - 1e-9 and band.max() < 1e-9
+
+
+def test_blended_rhs_limits_and_convergence_to_the_switched_run():
+    sch = S.Schedule(index=0, inside=-1.0, outside=1.0, i=0, j=1, rings=[disc(1.5)])
+    fb, q = S.blended_functions(HOPF, sch, [0.0], width=0.2)
+    out = np.empty(2)
+    ref = np.empty(2)
+    for x, mu in (([0.5, 0.3], -1.0), ([2.0, -0.4], 1.0), ([1.35, 0.0], -1.0)):  # |d| >= w/2: the pure laws
+        fb.rhs(np.array(x), q, out)
+        _hopf(np.array(x), np.array([mu]), ref)
+        np.testing.assert_allclose(out, ref, rtol=1e-14)
+    fb.rhs(np.array([1.5, 0.0]), q, out)  # on the boundary: the mean gain mu = 0
+    _hopf(np.array([1.5, 0.0]), np.array([0.0]), ref)
+    np.testing.assert_allclose(out, ref, atol=1e-4)  # the polygon vertex is at (1.5, 0)
+    # a narrow blend follows the switched run (difference O(w))
+    te = np.linspace(0.0, 3.0, 7)
+    sw = S.scheduled_integrate(HOPF, [2.5, 0.0], [0.0], sch, (0.0, 3.0), t_eval=te, rtol=1e-10, atol=1e-12)
+    errs = []
+    for w in (0.02, 0.002):
+        fb, q = S.blended_functions(HOPF, sch, [0.0], width=w)
+        bl = it.integrate(fb, [2.5, 0.0], q, (0.0, 3.0), t_eval=te, rtol=1e-10, atol=1e-12)
+        errs.append(np.abs(bl.x - sw.x).max())
+    assert errs[1] < 0.2 * errs[0] and errs[1] < 1e-3

@@ -261,3 +261,42 @@ def status_text(status: int) -> str:
     if status == _it.ENTERED:
         return "converged"
     return _it.STATUS_NAMES.get(int(status), f"status {status}")
+
+
+# ------------------------------------------------------------------------------------------
+# Smooth blend
+# ------------------------------------------------------------------------------------------
+def blended_functions(funcs, schedule: Schedule, p, width: float | None = None):
+    """(ModelFunctions, parameter vector) of x' = f(x, p(x)) with the blended gain
+
+        p_k(x) = outside + (inside - outside) s(1/2 - d(x)/w),  s(z) = 3z^2 - 2z^3 on [0, 1],
+
+    (C^1 in x; the inside value where d <= -w/2, the outside value where d >= w/2), w = ``width``
+    or ``schedule.blend``. The rhs is compiled for this schedule (not cached on disk: it closes
+    over the model's rhs); its Jacobian is left to finite differences. The returned parameter
+    vector carries the packed region: use it with any solver (continuation of equilibria of the
+    blended loop, integration without events)."""
+    from numba import njit
+
+    from ..core.derivatives import missing_jacobian
+    from ..core.signatures import RHS_SIG, ModelFunctions
+    from .regions import signed_distance_packed
+
+    w = float(schedule.blend if width is None else width)
+    if not w > 0:
+        raise ValueError("the blend width must be positive")
+    rhs0 = getattr(funcs, "funcs", funcs)[0]
+    k, i, j = int(schedule.index), int(schedule.i), int(schedule.j)
+    g_in, g_out = float(schedule.inside), float(schedule.outside)
+
+    @njit(RHS_SIG)
+    def rhs(x, p, out):
+        o = int(p[p.shape[0] - 1])
+        d = signed_distance_packed(x[i], x[j], p, o)
+        z = min(1.0, max(0.0, 0.5 - d / w))
+        q = p.copy()
+        q[k] = g_out + (g_in - g_out) * z * z * (3.0 - 2.0 * z)
+        rhs0(x, q, out)
+
+    q = with_region(np.asarray(p, dtype=np.float64), pack_region(schedule.rings, i, j, 1.0, 0.0))
+    return ModelFunctions(rhs, missing_jacobian, False), q
