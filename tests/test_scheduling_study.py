@@ -83,7 +83,8 @@ def test_unknown_basin_attractor_is_refused(cli, write_study):
 
 
 def test_shipped_scheduling_studies_validate(cli):
-    for name in ("fig14_scheduling_region", "fig15_time_histories", "scheduling_global_check"):
+    for name in ("fig14_scheduling_region", "fig15_time_histories", "scheduling_global_check",
+                 "scheduling_global_check_hysteresis"):
         r = cli("validate", STUDIES / f"{name}.yaml")
         assert r.exit_code == 0, r.stderr
 
