@@ -64,6 +64,11 @@ def main(N: int):
     dt = time.perf_counter() - t0
     import numba
 
+    it.integrate_ensemble(m.funcs, X0[:8], p, 10.0, **kw)  # warm
+    t0 = time.perf_counter()
+    it.integrate_ensemble(m.funcs, X0, p, 600.0, **kw)
+    dt_plain = time.perf_counter() - t0
+    print(f"plain ensemble (K_beta 0.2, no schedule, no stop): {N / dt_plain:.1f} starts/s")
     print(f"ensemble: {N} starts over 600 s in {dt:.1f} s ({N / dt:.1f} starts/s, {numba.get_num_threads()} threads, "
           f"{ens.rounds} rounds); 10 000 starts: {1e4 / (N / dt):.0f} s; converged {ens.converged.sum()}/{N}")
 
