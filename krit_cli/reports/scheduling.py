@@ -62,8 +62,8 @@ def _region_figure(result) -> dict[str, bytes]:
     study, model = result.study, result.model
     i, j = result.axes
     qi, qj = model.states[i], model.states[j]
-    fig = new_figure(8.5, 6.0, study.output.dpi)
-    ax = fig.add_axes([0.1, 0.1, 0.62, 0.8])
+    fig = new_figure(10.0, 6.0, study.output.dpi)
+    ax = fig.add_axes([0.08, 0.1, 0.56, 0.8])
     bm = result.region_map
     if bm is not None:
         k = len(result.region_attractors)
@@ -85,9 +85,9 @@ def _region_figure(result) -> dict[str, bytes]:
     ax.plot([xe[i]], [xe[j]], "*", color="gold", markeredgecolor="black", markersize=13, label="equilibrium")
     ax.set_xlabel(qi.label())
     ax.set_ylabel(qj.label())
-    fig.legend(loc="upper left", bbox_to_anchor=(0.73, 0.9), fontsize=7.5)
+    fig.legend(loc="upper left", bbox_to_anchor=(0.66, 0.9), fontsize=7.5)
     lines = [f"{a}: {b} {c}" for a, b, c in checks(result)]
-    fig.text(0.73, 0.12, "\n".join(lines), fontsize=7, va="bottom", wrap=True)
+    fig.text(0.66, 0.12, "\n".join(lines), fontsize=7, va="bottom", wrap=True)
     sc = study.schedule
     fig.suptitle((study.title or study.name) + f"\n{sc.gain} = {sc.inside:g} in S, {sc.outside:g} outside",
                  fontsize=9.5, color="red" if result.failures else "black")

@@ -138,6 +138,8 @@ def _region_from_basin(result, study, model, p_in, xe, ig, progress):
     if b.simplify > 0:
         du, dv = bm.u[1] - bm.u[0], bm.v[1] - bm.v[0]
         rings, kept = R.simplify_region(rings, b.simplify * du, b.simplify * dv)
+        if kept:
+            result.warnings.append(f"region.basin: {kept} ring(s) kept unsimplified (simplifying made them cross)")
     return rings
 
 

@@ -9,7 +9,7 @@ Khramtsovsky 1998: time histories of the closed loop from several starts).
 from __future__ import annotations
 
 import math
-from typing import Any, Literal, Optional
+from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_validator

@@ -30,10 +30,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
 from ..core.signatures import F64_1D
-from numba import types
 
 REGION_FUNC_SIG = types.float64(F64_1D, F64_1D)
 
