@@ -75,14 +75,14 @@ class OutsideAttractorSpec(Strict):
     name: str = Field("outside attractor", description="label")
     orbit: dict[str, float] = Field(..., description="state -> a state near the orbit [interface units]")
     period: PositiveFloat = Field(..., description="period guess [s]")
-    settle_periods: float = Field(60.0, ge=0.0, description="periods integrated before the Poincare Newton")
+    settle_periods: float = Field(60.0, ge=0.0, description="periods integrated before the Poincare Newton [count]")
 
 
 class EnsembleSpec(Strict):
     starts: PositiveInt = Field(1000, description="random starts [count]")
     box: dict[str, float] = Field(..., description="state -> half-width of the box around the equilibrium "
                                   "[interface units]; unlisted states: 0")
-    seed: int = Field(0, description="random seed")
+    seed: int = Field(0, description="random seed [-]")
     kept: PositiveInt = Field(20, description="non-converging starts whose trajectories are written [count]")
     excursion_sample: PositiveInt = Field(100, description="starts re-integrated for the largest excursion: "
                                           "the slowest, the failing and random ones [count]")
@@ -101,12 +101,12 @@ class ChecksSpec(Strict):
 
 
 class HistoryCase(Strict):
-    label: str
+    label: str = Field(..., description="panel title")
     state: dict[str, float] = Field(default_factory=dict, description="start [interface units]; unlisted: the "
                                     "equilibrium")
     parameters: dict[str, float] = Field(default_factory=dict, description="this case's parameters (unscheduled)")
     settle: float = Field(0.0, ge=0.0, description="time integrated before the window (to land on a cycle) [s]")
-    from_case: Optional[int] = Field(None, description="start where the window of that earlier case starts")
+    from_case: Optional[int] = Field(None, description="start where the window of that earlier case starts [case index]")
     scheduled: bool = Field(False, description="integrate the scheduled loop")
 
 
