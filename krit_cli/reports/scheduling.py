@@ -72,6 +72,9 @@ def _region_figure(result) -> dict[str, bytes]:
                       cmap=ListedColormap(cols), vmin=-0.5, vmax=len(cols) - 0.5, shading="nearest")
         for a_k, a in enumerate(result.region_attractors):
             ax.plot([], [], "s", color=cols[a_k + 3], label=f"domain of {a.name} (inside law)")
+        n_bad = int(np.sum(bm.labels < 0))
+        if n_bad:
+            ax.plot([], [], "s", color="black", label=f"unresolved / diverged / failed ({n_bad} nodes)")
     for n, r in enumerate(_rings_iface(result)):
         rr = np.vstack([r, r[:1]])
         ax.plot(rr[:, 0], rr[:, 1], color="navy", linewidth=1.8, label="boundary of S" if n == 0 else None)
