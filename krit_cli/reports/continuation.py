@@ -5,17 +5,13 @@ orbit_projections_<family>.<fmt>."""
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from ..models.base import to_interface
-from ..numerics.core.results import SpecialKind, Stability
+from ..numerics.core.results import KIND_PREFIX, REPORTED_KINDS, SpecialKind, Stability, label_special_points  # noqa: F401
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
-
-REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM)
-KIND_PREFIX = {SpecialKind.LP: "LP", SpecialKind.BP: "BP", SpecialKind.HB: "H", SpecialKind.LIM: "LIM"}
 
 
 SEARCH_STATS = ("cells", "cells_total", "cells_excluded", "newton_starts", "newton_converged", "newton_failed",
@@ -47,32 +43,6 @@ def _eig_cells(eigs, n):
 
 def _states_interface(model, x):
     return [to_interface(float(x[i]), q.unit) for i, q in enumerate(model.states)]
-
-
-def label_special_points(result):
-    """[(label, SpecialPoint)] for LP/BP/HB, numbered per kind in order (branch, index).
-
-    A point found again on another branch (same kind, same parameter and state to 1e-6
-    relative) keeps the first label.
-    """
-    labelled = []
-    counters = {k: 0 for k in REPORTED_KINDS}
-    seen = []
-    for sp in sorted(result.special_points, key=lambda s: (s.branch_id, s.index)):
-        if sp.kind not in REPORTED_KINDS:
-            continue
-        label = None
-        for lab, other in seen:
-            scale = 1.0 + np.abs(np.append(other.x, other.param)).max()
-            if other.kind == sp.kind and np.abs(np.append(other.x - sp.x, other.param - sp.param)).max() <= 1e-6 * scale:
-                label = lab
-                break
-        if label is None:
-            counters[sp.kind] += 1
-            label = f"{KIND_PREFIX[sp.kind]}{counters[sp.kind]}"
-            seen.append((label, sp))
-        labelled.append((label, sp))
-    return labelled
 
 
 def branches_table(result):

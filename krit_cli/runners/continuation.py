@@ -358,7 +358,7 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
     """Families of periodic orbits from the Hopf points selected by ``orbits.from_hopf``
     (labels as in special_points.csv); results and statuses go into ``result``."""
     from ..numerics.orbits.families import continue_orbits, orbit_from_special_point, switch_at_pd, OrbitSpecialKind
-    from ..reports.continuation import label_special_points
+    from ..numerics.core.results import label_special_points
 
     o = study.orbits
     settings = build_orbit_settings(study, model)

@@ -7,6 +7,8 @@ Control and Simulation*, 2nd ed., eq. (2.5-20) and Table 2.4-1.
 
 from numba import njit
 
+from ...numerics.core import jitcache  # noqa: F401  (tree-stamped numba cache)
+
 
 @njit(cache=True)
 def body_rate_derivatives(P, Q, R, L, M, N, ixx, iyy, izz, ixz, hx):

@@ -23,6 +23,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, types
 
+from ...numerics.core import jitcache  # noqa: F401  (tree-stamped numba cache)
+
 LINEAR = 0
 SPLINE = 1
 METHODS = {"linear": LINEAR, "spline": SPLINE}

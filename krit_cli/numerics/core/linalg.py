@@ -9,6 +9,7 @@ specialises them lazily; all cached). :func:`eigvals_real`: real nonsymmetric ei
 
 import numpy as np
 from numba import njit, types
+from . import jitcache  # noqa: F401  (tree-stamped numba cache, before any cached definition)
 from numba.np.linalg import _LAPACK, ensure_lapack
 
 

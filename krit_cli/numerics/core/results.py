@@ -124,3 +124,35 @@ class Branch:
     @property
     def n_points(self) -> int:
         return self.points.shape[0]
+
+
+# Labels of the special points of a continuation result (LP1, H2, ...), shared by the
+# runner (orbit families start from labelled Hopf points) and the report (special_points.csv).
+REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM)
+KIND_PREFIX = {SpecialKind.LP: "LP", SpecialKind.BP: "BP", SpecialKind.HB: "H", SpecialKind.LIM: "LIM"}
+
+
+def label_special_points(result):
+    """[(label, SpecialPoint)] for LP/BP/HB, numbered per kind in order (branch, index).
+
+    A point found again on another branch (same kind, same parameter and state to 1e-6
+    relative) keeps the first label.
+    """
+    labelled = []
+    counters = {k: 0 for k in REPORTED_KINDS}
+    seen = []
+    for sp in sorted(result.special_points, key=lambda s: (s.branch_id, s.index)):
+        if sp.kind not in REPORTED_KINDS:
+            continue
+        label = None
+        for lab, other in seen:
+            scale = 1.0 + np.abs(np.append(other.x, other.param)).max()
+            if other.kind == sp.kind and np.abs(np.append(other.x - sp.x, other.param - sp.param)).max() <= 1e-6 * scale:
+                label = lab
+                break
+        if label is None:
+            counters[sp.kind] += 1
+            label = f"{KIND_PREFIX[sp.kind]}{counters[sp.kind]}"
+            seen.append((label, sp))
+        labelled.append((label, sp))
+    return labelled

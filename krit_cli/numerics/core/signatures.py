@@ -18,6 +18,8 @@ from typing import Callable, NamedTuple
 
 from numba import types
 
+from . import jitcache  # noqa: F401  (tree-stamped numba cache, before any cached definition)
+
 F64_1D = types.float64[::1]
 F64_2D = types.float64[:, ::1]
 C128_1D = types.complex128[::1]
