@@ -65,22 +65,64 @@ def test_edited_helper_recompiles_its_cached_callers(tmp_path):
     assert (conv, hits, misses) == (0, 0, 1)  # recompiled with the edited helper
 
 
-def test_every_cached_krit_function_is_tree_stamped():
-    """Each ``cache=True`` dispatcher defined under krit_cli uses a tree-stamped locator."""
-    import importlib
-    import pkgutil
+def _top_imports(path, before_line):
+    """Absolute krit module names imported at module level above ``before_line``."""
+    import ast
 
-    from numba.core.registry import CPUDispatcher
+    name = ".".join(path.relative_to(PKG.parent).with_suffix("").parts)
+    if path.name == "__init__.py":
+        name = name.rsplit(".", 1)[0]
+        package = name
+    else:
+        package = name.rsplit(".", 1)[0]
+    out = set()
+    for node in ast.parse(path.read_text()).body:
+        if node.lineno >= before_line:
+            break
+        if isinstance(node, ast.ImportFrom):
+            base = package.split(".")
+            mod = node.module or ""
+            if node.level:
+                base = base[: len(base) - (node.level - 1)]
+                mod = ".".join(base + ([mod] if mod else []))
+            out.add(mod)
+            out.update(f"{mod}.{a.name}" for a in node.names)
+        elif isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+    return {m for m in out if m.startswith("krit_cli")}
 
-    from krit_cli.numerics.core import jitcache
 
-    seen = 0
-    for info in pkgutil.walk_packages([str(PKG)], "krit_cli."):
-        if info.name.startswith("krit_cli.cli"):
+def _file_of(mod):
+    p = PKG.parent.joinpath(*mod.split("."))
+    if p.with_suffix(".py").exists():
+        return p.with_suffix(".py")
+    if (p / "__init__.py").exists():
+        return p / "__init__.py"
+    return None
+
+
+def test_every_cached_krit_module_installs_the_tree_stamp_first():
+    """Every module under krit_cli that defines a ``cache=True`` function imports (directly or
+    through krit modules it imports) numerics/core/jitcache.py above its first definition, so
+    numba picks the tree-stamped locator when it decorates (a static check: no compilation)."""
+    target = "krit_cli.numerics.core.jitcache"
+    checked = 0
+    for path in sorted(PKG.rglob("*.py")):
+        lines = path.read_text().splitlines()
+        first = next((i + 1 for i, line in enumerate(lines) if line.lstrip().startswith("@njit") and "cache=True" in line), None)
+        if first is None or path.name == "jitcache.py":
             continue
-        mod = importlib.import_module(info.name)
-        for obj in vars(mod).values():
-            if isinstance(obj, CPUDispatcher) and obj.__module__ == info.name and obj._cache.__class__.__name__ != "NullCache":
-                seen += 1
-                assert isinstance(obj._cache._impl.locator, jitcache.LOCATORS), (info.name, obj.__name__)
-    assert seen > 100
+        checked += 1
+        mod_name = ".".join(path.relative_to(PKG.parent).with_suffix("").parts)
+        parents = [mod_name.rsplit(".", k)[0] for k in range(1, mod_name.count("."))]
+        seen, todo = set(), list(_top_imports(path, first)) + parents  # parent packages run first
+        while todo:
+            mod = todo.pop()
+            if mod in seen:
+                continue
+            seen.add(mod)
+            f = _file_of(mod)
+            if f is not None and mod != target:
+                todo.extend(_top_imports(f, 10**9))
+        assert target in seen, f"{path.relative_to(PKG.parent)} defines cached functions before importing jitcache"
+    assert checked >= 20
