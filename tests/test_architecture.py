@@ -83,7 +83,7 @@ def _violations(under, rule):
 
 
 def test_resolver_sees_relative_and_nested_imports():
-    path = PKG / "numerics" / "equilibria" / "continuation.py"
+    path = PKG / "numerics" / "equilibria" / "kernel.py"
     mods = {m for _, m in _imports(path)}
     assert "krit_cli.numerics.core.linalg" in mods
     assert "numpy" in mods
