@@ -17,7 +17,8 @@ ends, secant-plane discs checked at located crossings), divergence and limits.
 
 This module re-exports the split kernels (one file per method, as scipy's ``integrate/_ivp``):
 :mod:`.common` (status codes, layouts, error norm, starting step), :mod:`.dopri5`, :mod:`.rodas4`,
-:mod:`.events`, :mod:`.kernel` (``solve_core`` and the entry points)."""
+:mod:`.events`, :mod:`.kernel` (``solve_core`` over the records TrajStart, TrajOptions, Stops, TrajOut,
+split into named steps, and the entry points)."""
 
 from .common import (  # noqa: F401
     DIVERGED,
@@ -115,6 +116,12 @@ from .events import (  # noqa: F401
     _which_ellipsoid,
 )
 from .kernel import (  # noqa: F401
+    EventWork,
+    StepWork,
+    Stops,
+    TrajOptions,
+    TrajOut,
+    TrajStart,
     solve_core,
     solve_ensemble_entry,
     solve_single_entry,
