@@ -166,11 +166,7 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     Nm1 = U.shape[0]
     n = U.shape[1]
     last_du = np.inf
-    umax = 0.0
-    for r in range(Nm1):
-        for a in range(n):
-            umax = max(umax, abs(U[r, a]))
-    umax = max(umax, abs(Tp[0]), abs(p[kpar]))
+    umax = _max_abs(U, Tp[0], p[kpar])
     small = 1e-6 * (1.0 + umax)
     use_chord = chord > 0.0
     full = True
@@ -245,6 +241,33 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
 
 
 @njit(cache=True)
+def _max_abs(U, T, pk):
+    """max(|U|, |T|, |p_k|), the scale of the step's tolerances."""
+    umax = 0.0
+    for r in range(U.shape[0]):
+        for a in range(U.shape[1]):
+            umax = max(umax, abs(U[r, a]))
+    return max(umax, abs(T), abs(pk))
+
+
+@njit(cache=True)
+def _refactor_cheaper(theta, est, d_fact, tgt, fact_cost):
+    """Whether refactoring at this iterate is predicted cheaper than more chord iterations.
+
+    Chord contraction is ~ K |u_fact - u*|, so a Jacobian at this iterate (error ~ est) contracts
+    by theta est / d_fact, and its Newton update leaves an error ~ that contraction times est;
+    iterations to reach ``tgt``: log(tgt / est) / log(theta) (Deuflhard 2004, sec. 2.1.4).
+    """
+    k_chord = math.log(tgt / est) / math.log(theta) if theta > 0.0 else 0.0
+    th_new = theta * est / d_fact
+    e_new = th_new * est
+    k_new = 0.0
+    if e_new > tgt and th_new > 0.0:
+        k_new = math.log(tgt / e_new) / math.log(th_new)
+    return fact_cost + k_new < k_chord
+
+
+@njit(cache=True)
 def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
                  ws, tol, maxit, tU_new, tTp_new, chord, lagged, target, fact_cost):
     """Corrector of a continuation step: (modified) Newton on the collocation system from
@@ -267,11 +290,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
     m = L.shape[0]
     Nm1 = U.shape[0]
     n = U.shape[1]
-    umax = 0.0
-    for r in range(Nm1):
-        for a in range(n):
-            umax = max(umax, abs(U[r, a]))
-    umax = max(umax, abs(Tp[0]), abs(p[kpar]))
+    umax = _max_abs(U, Tp[0], p[kpar])
     small = 1e-6 * (1.0 + umax)
     use_chord = chord > 0.0
     res = np.inf
@@ -369,17 +388,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
                 use_chord = False
             need = True
         elif use_chord and not newton and est > target * (1.0 + umax):
-            # refactor here if that is predicted cheaper: chord contraction is ~ K |u_fact - u*|,
-            # so a Jacobian at this iterate (error ~ est) contracts by theta est / d_fact,
-            # and its Newton update leaves an error ~ that contraction times est
-            tgt = target * (1.0 + umax)
-            k_chord = math.log(tgt / est) / math.log(theta) if theta > 0.0 else 0.0
-            th_new = theta * est / d_fact
-            e_new = th_new * est
-            k_new = 0.0
-            if e_new > tgt and th_new > 0.0:
-                k_new = math.log(tgt / e_new) / math.log(th_new)
-            if fact_cost + k_new < k_chord:
+            if _refactor_cheaper(theta, est, d_fact, target * (1.0 + umax), fact_cost):
                 need = True
         if not use_chord:
             need = True
