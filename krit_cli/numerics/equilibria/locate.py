@@ -51,38 +51,11 @@ def _curve_test(kind, rhs, jac, has_jac, s, ua, ub, sec, n, k, p, w2, tol, max_i
 
 
 @njit(cache=True)
-def locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q, info):
-    """Locate a zero of test function ``kind`` (1 LP, 2 BP, 3 HB) between curve points ua, ub.
-
-    Stage 1: Illinois regula falsi on s in [0, 1]. Stage 2: Newton on the extended system.
-    info: [located, test value, residual ||F||, omega, kind found (3 HB / 4 NS), stage-1
-    iterations, stage-2 iterations, stage-1 parameter, stage-2 converged].
-    """
+def _illinois(kind, rhs, jac, has_jac, ua, ub, sec, k, p, w2, tol, max_it, loc_tol, ga, gb, u, t):
+    """Stage 1: Illinois regula falsi on s in [0, 1] for the zero of the test function, each
+    trial point corrected onto the curve orthogonally to the secant ``sec`` (:func:`_curve_test`).
+    Returns (lambda, kappa, iterations, converged); u, t hold the last point and tangent."""
     n = ua.shape[0] - 1
-    N = n + 1
-    tol = st[S_TOL]
-    loc_tol = st[S_LOCTOL]
-    w2 = st[S_WEIGHT] ** 2
-    max_it = max(int(st[S_MAXIT]), 10)
-    p = p0.copy()
-    sec = np.empty(N)
-    for j in range(N):
-        sec[j] = ub[j] - ua[j]
-    ns = np.sqrt(_dotw(sec, sec, w2))
-    for j in range(N):
-        sec[j] /= ns
-    u = np.empty(N)
-    t = np.empty(N)
-    for j in range(9):
-        info[j] = 0.0
-    ok_a, ga, _ = _curve_test(kind, rhs, jac, has_jac, 0.0, ua, ub, sec, n, k, p, w2, tol, max_it, u, t)
-    ok_b, gb, _ = _curve_test(kind, rhs, jac, has_jac, 1.0, ua, ub, sec, n, k, p, w2, tol, max_it, u, t)
-    if not (ok_a and ok_b) or ga * gb > 0.0:
-        for j in range(N):
-            out_u[j] = ua[j]
-            out_t[j] = t[j]
-        info[1] = ga
-        return
     lo, glo, hi, ghi = 0.0, ga, 1.0, gb
     side = 0
     s = 0.5
@@ -115,116 +88,122 @@ def locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q,
             if side == -1:
                 ghi *= 0.5
             side = -1
+    return lam, kappa, it1, sec_conv
+
+
+@njit(cache=True)
+def _refine_lp(rhs, jac, has_jac, u, t, k, p0, loc_tol):
+    """Stage 2 at a fold: Newton on (F, A v, <c, v> - 1) from the null vector guess v = t_x
+    (:func:`krit_cli.numerics.equilibria.detect.extended_newton`, kind 1). Returns (conv, it, z)."""
+    n = u.shape[0] - 1
+    N = n + 1
+    z = np.empty(2 * n + 1)
+    cr = np.empty(n)
+    nv = 0.0
+    for i in range(n):
+        nv += t[i] * t[i]
+    for i in range(n):
+        cr[i] = t[i] / nv
     for j in range(N):
-        out_u[j] = u[j]
-        out_t[j] = t[j]
-    info[5] = it1
-    info[7] = lam
-    kind_found = kind
-    # stage 2: extended system
-    A = np.empty((n, n))
-    x = u[:n].copy()
-    p[k] = u[n]
-    jacobian(rhs, jac, has_jac, x, p, A)
-    conv2 = False
-    it2 = 0
-    if kind == 1:
-        z = np.empty(2 * n + 1)
-        cr = np.empty(n)
-        nv = 0.0
-        for i in range(n):
-            nv += t[i] * t[i]
-        for i in range(n):
-            cr[i] = t[i] / nv
+        z[j] = u[j]
+    for i in range(n):
+        z[N + i] = t[i]
+    conv2, _, it2 = extended_newton(1, rhs, jac, has_jac, z, n, k, p0, cr, cr, loc_tol, 30)
+    return conv2, it2, z
+
+
+@njit(cache=True)
+def _refine_bp(rhs, jac, has_jac, u, t, k, x, p, A, w2, p0, loc_tol):
+    """Stage 2 at a branch point: the left null vector psi of DH (first n entries of the left null
+    vector of [DH; t^T W], two inverse iterations), then Newton on the BP extended system (kind 2)."""
+    n = u.shape[0] - 1
+    N = n + 1
+    D = np.empty((n, N))
+    fp = np.empty(n)
+    fm = np.empty(n)
+    _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D)
+    MT = np.empty((N, N))
+    for i in range(n):
         for j in range(N):
-            z[j] = u[j]
+            MT[j, i] = D[i, j]
+    for j in range(N):
+        MT[j, n] = t[j] * (w2 if j == n else 1.0)
+    piv = np.empty(N, dtype=np.int64)
+    y = np.ones(N)
+    if lu_factor(MT, piv) != 0:
+        for _ in range(2):
+            lu_solve(MT, piv, y)
+            ny = np.sqrt(np.sum(y * y))
+            y /= ny
+    z = np.empty(2 * n + 2)
+    for j in range(N):
+        z[j] = u[j]
+    z[N] = 0.0
+    ny = np.sqrt(np.sum(y[:n] * y[:n]))
+    for i in range(n):
+        z[N + 1 + i] = y[i] / ny
+    dummy = np.empty(n)
+    conv2, _, it2 = extended_newton(2, rhs, jac, has_jac, z, n, k, p0, dummy, dummy, loc_tol, 30)
+    return conv2, it2, z
+
+
+@njit(cache=True)
+def _refine_hb(rhs, jac, has_jac, u, k, A, kappa, p0, loc_tol, out_q, info):
+    """Stage 2 at a Hopf point (kappa = omega^2 > 0; else a neutral saddle, kind 4): the
+    eigenvector q of A for i omega, then Newton on (F, A q - i omega q, normalisation) (kind 3);
+    out_q and info[3] = omega. Returns (conv, it, z, kind found)."""
+    n = u.shape[0] - 1
+    N = n + 1
+    if kappa <= 0.0:
+        return False, 0, np.empty(0), 4
+    Ac = np.empty((n, n), dtype=np.complex128)
+    for i in range(n):
+        for j in range(n):
+            Ac[i, j] = A[i, j] + 0.0j
+    w, V = np.linalg.eig(Ac)
+    om = np.sqrt(kappa)
+    best = 0
+    bd = np.inf
+    for i in range(n):
+        d = abs(w[i] - 1j * om)
+        if d < bd:
+            bd = d
+            best = i
+    q = V[:, best].copy()
+    nq = np.sqrt(np.sum(np.abs(q) ** 2))
+    q /= nq
+    cr = q.real.copy()
+    ci = q.imag.copy()
+    z = np.empty(3 * n + 2)
+    for j in range(N):
+        z[j] = u[j]
+    z[N] = w[best].imag
+    for i in range(n):
+        z[N + 1 + i] = cr[i]
+        z[2 * n + 2 + i] = ci[i]
+    conv2, _, it2 = extended_newton(3, rhs, jac, has_jac, z, n, k, p0, cr, ci, loc_tol, 30)
+    if conv2 and z[N] != 0.0:
+        info[3] = abs(z[N])
         for i in range(n):
-            z[N + i] = t[i]
-        conv2, _, it2 = extended_newton(1, rhs, jac, has_jac, z, n, k, p0, cr, cr, loc_tol, 30)
-    elif kind == 2:
-        # left null vector psi of DH: first n entries of the left null vector of [DH; t^T W]
-        D = np.empty((n, N))
-        fp = np.empty(n)
-        fm = np.empty(n)
-        _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D)
-        MT = np.empty((N, N))
-        for i in range(n):
-            for j in range(N):
-                MT[j, i] = D[i, j]
-        for j in range(N):
-            MT[j, n] = t[j] * (w2 if j == n else 1.0)
-        piv = np.empty(N, dtype=np.int64)
-        y = np.ones(N)
-        if lu_factor(MT, piv) != 0:
-            for _ in range(2):
-                lu_solve(MT, piv, y)
-                ny = np.sqrt(np.sum(y * y))
-                y /= ny
-        z = np.empty(2 * n + 2)
-        for j in range(N):
-            z[j] = u[j]
-        z[N] = 0.0
-        ny = np.sqrt(np.sum(y[:n] * y[:n]))
-        for i in range(n):
-            z[N + 1 + i] = y[i] / ny
-        dummy = np.empty(n)
-        conv2, _, it2 = extended_newton(2, rhs, jac, has_jac, z, n, k, p0, dummy, dummy, loc_tol, 30)
+            out_q[i] = z[N + 1 + i] + 1j * z[2 * n + 2 + i]
+        if z[N] < 0.0:
+            for i in range(n):
+                out_q[i] = np.conj(out_q[i])
     else:
-        if kappa <= 0.0:
-            kind_found = 4
-        else:
-            Ac = np.empty((n, n), dtype=np.complex128)
-            for i in range(n):
-                for j in range(n):
-                    Ac[i, j] = A[i, j] + 0.0j
-            w, V = np.linalg.eig(Ac)
-            om = np.sqrt(kappa)
-            best = 0
-            bd = np.inf
-            for i in range(n):
-                d = abs(w[i] - 1j * om)
-                if d < bd:
-                    bd = d
-                    best = i
-            q = V[:, best].copy()
-            nq = np.sqrt(np.sum(np.abs(q) ** 2))
-            q /= nq
-            cr = q.real.copy()
-            ci = q.imag.copy()
-            z = np.empty(3 * n + 2)
-            for j in range(N):
-                z[j] = u[j]
-            z[N] = w[best].imag
-            for i in range(n):
-                z[N + 1 + i] = cr[i]
-                z[2 * n + 2 + i] = ci[i]
-            conv2, _, it2 = extended_newton(3, rhs, jac, has_jac, z, n, k, p0, cr, ci, loc_tol, 30)
-            if conv2 and z[N] != 0.0:
-                info[3] = abs(z[N])
-                for i in range(n):
-                    out_q[i] = z[N + 1 + i] + 1j * z[2 * n + 2 + i]
-                if z[N] < 0.0:
-                    for i in range(n):
-                        out_q[i] = np.conj(out_q[i])
-            else:
-                conv2 = False
-                info[3] = om
-                for i in range(n):
-                    out_q[i] = q[i]
-    if conv2:
-        # accept only if the refined point stays within the bracket's reach
-        zu = z[:N].copy()
-        for j in range(N):
-            sec[j] = zu[j] - out_u[j]
-        span = np.sqrt(_dotw(ub - ua, ub - ua, w2))
-        if np.sqrt(_dotw(sec, sec, w2)) <= span + 1e-8 and np.isfinite(zu[n]):
-            for j in range(N):
-                out_u[j] = zu[j]
-        else:
-            conv2 = False
-    info[6] = it2
-    info[8] = 1.0 if conv2 else 0.0
-    # test value and residual at the final point
+        conv2 = False
+        info[3] = om
+        for i in range(n):
+            out_q[i] = q[i]
+    return conv2, it2, z, 3
+
+
+@njit(cache=True)
+def _final_tests(kind, rhs, jac, has_jac, ua, ub, k, p, A, w2, t, out_u, out_t, info):
+    """Residual ||F|| (info[2]) and test value (info[1]) at the final point out_u, with its
+    tangent in out_t (at a BP the stage-1 tangent is kept: the tangent is not unique there)."""
+    n = ua.shape[0] - 1
+    N = n + 1
+    sec = np.empty(N)
     for j in range(N):
         sec[j] = ub[j] - ua[j]
     ns = np.sqrt(_dotw(sec, sec, w2))
@@ -242,7 +221,7 @@ def locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q,
     M = np.empty((N, N))
     piv = np.empty(N, dtype=np.int64)
     if kind == 2:
-        # tangent at a branch point is not unique: keep the stage-1 tangent, test = det [DH; t^T W]
+        # test = det [DH; t^T W] with the stage-1 tangent
         for i in range(n):
             for j in range(N):
                 M[i, j] = D[i, j]
@@ -261,6 +240,79 @@ def locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q,
             Ac2 = np.empty((n, n))
             _, g, _ = _eig_tests(D, n, ev, Ac2)
             info[1] = g
+
+
+@njit(cache=True)
+def locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q, info):
+    """Locate a zero of test function ``kind`` (1 LP, 2 BP, 3 HB) between curve points ua, ub.
+
+    Stage 1: Illinois regula falsi on s in [0, 1] (:func:`_illinois`). Stage 2: Newton on the
+    extended system (:func:`_refine_lp`, :func:`_refine_bp`, :func:`_refine_hb`), accepted only
+    within the bracket's reach. info: [located, test value, residual ||F||, omega, kind found
+    (3 HB / 4 NS), stage-1 iterations, stage-2 iterations, stage-1 parameter, stage-2 converged].
+
+    References
+    ----------
+    .. [1] Govaerts, *Numerical Methods for Bifurcations of Dynamical Equilibria*, SIAM 2000, ch. 3-4.
+    """
+    n = ua.shape[0] - 1
+    N = n + 1
+    tol = st[S_TOL]
+    loc_tol = st[S_LOCTOL]
+    w2 = st[S_WEIGHT] ** 2
+    max_it = max(int(st[S_MAXIT]), 10)
+    p = p0.copy()
+    sec = np.empty(N)
+    for j in range(N):
+        sec[j] = ub[j] - ua[j]
+    ns = np.sqrt(_dotw(sec, sec, w2))
+    for j in range(N):
+        sec[j] /= ns
+    u = np.empty(N)
+    t = np.empty(N)
+    for j in range(9):
+        info[j] = 0.0
+    ok_a, ga, _ = _curve_test(kind, rhs, jac, has_jac, 0.0, ua, ub, sec, n, k, p, w2, tol, max_it, u, t)
+    ok_b, gb, _ = _curve_test(kind, rhs, jac, has_jac, 1.0, ua, ub, sec, n, k, p, w2, tol, max_it, u, t)
+    if not (ok_a and ok_b) or ga * gb > 0.0:
+        for j in range(N):
+            out_u[j] = ua[j]
+            out_t[j] = t[j]
+        info[1] = ga
+        return
+    lam, kappa, it1, sec_conv = _illinois(kind, rhs, jac, has_jac, ua, ub, sec, k, p, w2, tol, max_it, loc_tol,
+                                          ga, gb, u, t)
+    for j in range(N):
+        out_u[j] = u[j]
+        out_t[j] = t[j]
+    info[5] = it1
+    info[7] = lam
+    kind_found = kind
+    # stage 2: extended system
+    A = np.empty((n, n))
+    x = u[:n].copy()
+    p[k] = u[n]
+    jacobian(rhs, jac, has_jac, x, p, A)
+    if kind == 1:
+        conv2, it2, z = _refine_lp(rhs, jac, has_jac, u, t, k, p0, loc_tol)
+    elif kind == 2:
+        conv2, it2, z = _refine_bp(rhs, jac, has_jac, u, t, k, x, p, A, w2, p0, loc_tol)
+    else:
+        conv2, it2, z, kind_found = _refine_hb(rhs, jac, has_jac, u, k, A, kappa, p0, loc_tol, out_q, info)
+    if conv2:
+        # accept only if the refined point stays within the bracket's reach
+        zu = z[:N].copy()
+        for j in range(N):
+            sec[j] = zu[j] - out_u[j]
+        span = np.sqrt(_dotw(ub - ua, ub - ua, w2))
+        if np.sqrt(_dotw(sec, sec, w2)) <= span + 1e-8 and np.isfinite(zu[n]):
+            for j in range(N):
+                out_u[j] = zu[j]
+        else:
+            conv2 = False
+    info[6] = it2
+    info[8] = 1.0 if conv2 else 0.0
+    _final_tests(kind, rhs, jac, has_jac, ua, ub, k, p, A, w2, t, out_u, out_t, info)
     info[4] = kind_found
     info[0] = 1.0 if (conv2 or sec_conv) and info[2] <= max(10.0 * tol, 1e-8) else 0.0
 
