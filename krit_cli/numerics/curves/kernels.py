@@ -128,6 +128,8 @@ from .detect import (  # noqa: F401
     _point_tests,
 )
 from .kernel import (  # noqa: F401
+    CurveOut,
+    CurveWork,
     curve_core,
     curve_entry,
 )

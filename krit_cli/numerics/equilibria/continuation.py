@@ -72,6 +72,7 @@ from .steps import (  # noqa: F401
     _tangent,
 )
 from .kernel import (  # noqa: F401
+    EqWork,
     continue_core,
     continue_entry,
 )
