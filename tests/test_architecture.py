@@ -153,3 +153,26 @@ def test_numerics_module_size(path):
     if rel in SIZE_EXCEPTIONS:
         pytest.skip(f"{rel}: {n} lines, allowed: {SIZE_EXCEPTIONS[rel]}")
     assert n <= MAX_MODULE_LINES, f"{rel} has {n} lines (limit {MAX_MODULE_LINES})"
+
+
+MAX_FUNCTION_LINES = 150
+# "module path::function" -> why it may exceed MAX_FUNCTION_LINES
+FUNCTION_EXCEPTIONS = {
+    "numerics/orbits/collocation/kernel.py::continue_kernel": "not split yet (issue 13 item 2, open): 319 lines",
+}
+
+
+def test_numerics_function_size():
+    """No function under krit_cli/numerics over 150 lines (decorators excluded, docstring included)."""
+    too_long = []
+    for path in _modules("numerics"):
+        rel = path.relative_to(PKG).as_posix()
+        if rel in SIZE_EXCEPTIONS:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                key = f"{rel}::{node.name}"
+                if n > MAX_FUNCTION_LINES and key not in FUNCTION_EXCEPTIONS:
+                    too_long.append(f"{key}: {n} lines")
+    assert too_long == []
