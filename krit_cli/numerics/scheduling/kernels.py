@@ -62,12 +62,12 @@ def scheduled_core(rhs, jac, has_jac, region, x0, p_in, p_out, mode0, t0, t1, io
         inside = mode == 1
         p = p_in if inside else p_out
         n_ell = ell_c.shape[0] if inside else 0
+        stops = _k.Stops(pl_n, pl_p, pl_d, pl_t, ell_c if inside else e_c, ell_P if inside else e_P,
+                         ell_lvl if inside else e_l, sec_p, sec_n, sec_r, sec_d)
         s, a, t_stop, _, _ = _k.solve_core(
-            rhs, jac, has_jac, region, x, p, t, t1, iopt, fopt, t_eval[n_out:],
-            pl_n, pl_p, pl_d, pl_t, ell_c if inside else e_c, ell_P if inside else e_P,
-            ell_lvl if inside else e_l, sec_p, sec_n, sec_r, sec_d,
-            out_t[n_out:], out_x[n_out:], ev_t, ev_x, ev_id, xe, st,
-        )  # fmt: skip
+            rhs, jac, has_jac, region, _k.TrajStart(x, p, t, t1, t_eval[n_out:]), _k.TrajOptions(iopt, fopt), stops,
+            _k.TrajOut(out_t[n_out:], out_x[n_out:], ev_t, ev_x, ev_id, xe, st),
+        )
         m = st[_k.ST_NOUT]
         for q in range(n_out, n_out + m):
             out_mode[q] = mode
