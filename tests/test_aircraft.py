@@ -137,6 +137,8 @@ def aero_reference(c, a, beta, pwb, qb, rwb, phs, eta, da, dr, asym, basym):
     clpw = c["clp0"] + Bp * (c["clp_hi"] + c["clp_ph"] * (phs - c["phi_ref"])) + c["clp_sp"] * Bsp
     cnpw = c["cnp0"] + Bp * (c["cnp_hi"] + c["cnp_ph"] * (phs - c["phi_ref"])) + c["cnp_sp"] * Bsp
     clpw = (1 - Ws) * clpw + Ws * c["clp_sw"] + c["clp_m"] * Wm
+    rho_r = c["rr0"] * math.exp(c["rr_a"] * a)  # roll-rate band of the damping loss (figure 3)
+    clpw += c["clp_r"] * _window_ref(a, c["mw_lo"], c["mw_hi"]) * (N4(pwb, rho_r) - N4(pwb, c["rr_k"] * rho_r))
     cnpw = (1 - Ws) * cnpw + Ws * (c["cnp_sw"] + c["cnp_sw3"] * pwb * pwb) + c["cnp_m"] * Wm
     clrw = c["clr0"] + c["clr_a"] * a + c["clr_hi"] * Bp
     cnrw = c["cnr0"] + c["cnr_a"] * a + c["cnr_hi"] * Bp

@@ -456,7 +456,7 @@ def test_spin_and_stabilator_terms_vanish_exactly_over_the_wing_rock_range():
     p = m.param_vector()
     q = p.copy()
     for name, v in (("clp_sw", 0.7), ("cnp_sw", -0.4), ("cnp_sw3", 13.0), ("clb_sw", -0.3), ("cnb_sw", 0.9),
-                    ("clp_m", -3.0), ("cnp_m", 2.0)):
+                    ("clp_m", -3.0), ("cnp_m", 2.0), ("clp_r", -1.5), ("rr0", 0.02), ("rr_k", 3.0)):
         q[m.param_index(name)] = v
     rng = np.random.default_rng(3)
     for a_deg in np.linspace(20.0, 57.5, 376):
@@ -504,6 +504,11 @@ def test_rotary_derivatives_depend_on_the_mean_stabilator(alpha_deg):
     bp = math.exp(-(((a - c["clp_c"]) / c["clp_w"]) ** 2))
     bas = math.exp(-(((a - c["as_c"]) / c["as_w"]) ** 2))
     ref = c["clp0"] + bp * (c["clp_hi"] + c["clp_ph"] * (0.0 - c["phi_ref"])) + c["clp_sp"] * bas + c["clp_m"] * W * (0.0 - c["phi_m"])
+    # + the roll-rate band clp_r W_m (N4(x; rho_r) - N4(x; rr_k rho_r)) of figure 3: x N4(x) is odd, so the
+    # central difference at x = h picks up clp_r W_m (N4(h; rho_r) - N4(h; rr_k rho_r))
+    rho_r = c["rr0"] * math.exp(c["rr_a"] * a)
+    n4 = lambda x, r: x**4 / (x**4 + r**4)  # noqa: E731
+    ref += c["clp_r"] * W * (n4(h, rho_r) - n4(h, c["rr_k"] * rho_r))
     assert pw[3] == pytest.approx(ref, rel=1e-8)
 
 

@@ -159,3 +159,12 @@ coefficients:
   clp_m:  {value: 1.0,    description: "d C_l_pw / d phi_s at the window centre"}
   cnp_m:  {value: 0.2,    description: "d C_n_pw / d phi_s at the window centre"}
   phi_m:  {value: -5.0,   unit: rad, description: "reference mean stabilator of the moderate-alpha term"}
+  # ---- loss of roll damping at high roll rate, moderate alpha (roll-coupling autorotation, figure 3):
+  #      C_l_pw += clp_r W_m(a) N4(p_w b/2V; rho_r(a)),  N4(x; rho) = x^4/(x^4 + rho^4),  rho_r(a) = rr0 exp(rr_a a)
+  #      (the wing tip going down meets a local incidence a + (2y/b) p_w b/2V: at high roll rate it
+  #      separates and the roll damping drops; the higher the trim alpha, the smaller the rate at which
+  #      it happens, rr_a < 0). Exactly 0 outside the window W_m (-10..20 deg), like clp_m.
+  clp_r:  {value: 0.8,    description: "change of C_l_pw at roll rates |p_w b/2V| >> rho_r (moderate alpha)"}
+  rr0:    {value: 0.035,  description: "roll-rate scale rho_r of the damping loss at alpha = 0 (p_w b/2V)"}
+  rr_a:   {value: -2.0,   description: "alpha dependence of rho_r: rho_r = rr0 exp(rr_a alpha), per rad"}
+  rr_k:   {value: 2.0,    description: "upper end of the roll-rate band, as a multiple of rho_r"}

@@ -61,6 +61,7 @@ AERO_NAMES = (
     "clp_sp", "cnp_sp", "cm_sp",
     "sw_lo", "sw_hi", "sw_r", "clp_sw", "cnp_sw", "cnp_sw3", "clb_sw", "cnb_sw",
     "mw_lo", "mw_hi", "clp_m", "cnp_m", "phi_m",
+    "clp_r", "rr0", "rr_a", "rr_k",
 )
 N_AERO = len(AERO_NAMES)
 AERO_CLD1 = AERO_NAMES.index("cld1")  # start of the unsteady block (cld1 .. rho4, alpha_ref, alpha_w)
@@ -165,6 +166,14 @@ def _nsat4(x, rho):
 
 
 @njit(cache=True)
+def _rate_band(x, rho, k):
+    """N4(x; rho) - N4(x; k rho): 0 at x = 0, about 1 for rho << |x| << k rho, 0 again for |x| >> k rho."""
+    if rho == 0.0:
+        return 0.0
+    return _nsat4(x, rho) - _nsat4(x, k * rho)
+
+
+@njit(cache=True)
 def _aero_block(p, ao):
     """The N_AERO aerodynamic coefficients p[ao:ao+N_AERO] as a tuple (order of AERO_NAMES)."""
     return (
@@ -181,7 +190,7 @@ def _aero_block(p, ao):
         p[ao + 80], p[ao + 81], p[ao + 82], p[ao + 83], p[ao + 84], p[ao + 85], p[ao + 86], p[ao + 87],
         p[ao + 88], p[ao + 89], p[ao + 90], p[ao + 91], p[ao + 92], p[ao + 93], p[ao + 94], p[ao + 95],
         p[ao + 96], p[ao + 97], p[ao + 98], p[ao + 99], p[ao + 100], p[ao + 101], p[ao + 102], p[ao + 103],
-        p[ao + 104], p[ao + 105], p[ao + 106], p[ao + 107],
+        p[ao + 104], p[ao + 105], p[ao + 106], p[ao + 107], p[ao + 108], p[ao + 109], p[ao + 110], p[ao + 111],
     )
 
 
@@ -238,7 +247,8 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
      clda0, clda_a, cnda0, cnda_a, k_da, cldr0, cldr_a, cndr0, cndr_a, k_dr,
      clp_sp, cnp_sp, cm_sp,
      sw_lo, sw_hi, sw_r, clp_sw, cnp_sw, cnp_sw3, clb_sw, cnb_sw,
-     mw_lo, mw_hi, clp_m, cnp_m, phi_m) = _aero_block(p, ao)
+     mw_lo, mw_hi, clp_m, cnp_m, phi_m,
+     clp_r, rr0, rr_a, rr_k) = _aero_block(p, ao)
 
     # longitudinal
     cx = cx0 + cx_a * a + cx_a2 * a * a + cx_ph2 * phs * phs
@@ -268,10 +278,11 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
     # rotary (coning) derivatives, depending on the mean stabilator (moderate-alpha window wm,
     # exactly zero outside (mw_lo, mw_hi)) and, in the spin window, on |p_w b/2V| (rotary balance)
     bp = _bump(a, clp_c, clp_w)
-    wm = _window(a, mw_lo, mw_hi) * (phs - phi_m)
+    wmw = _window(a, mw_lo, mw_hi)
+    wm = wmw * (phs - phi_m)
     # (in the spin region the rotary-balance values clp_sw, cnp_sw + cnp_sw3 pwb^2 are blended in with W_s)
     clpw = ((1.0 - wsp) * (clp0 + bp * (clp_hi + clp_ph * (phs - phi_ref)) + clp_sp * bsp) + wsp * clp_sw
-            + clp_m * wm)
+            + clp_m * wm + clp_r * wmw * _rate_band(pwb, rr0 * math.exp(rr_a * a), rr_k))
     cnpw = ((1.0 - wsp) * (cnp0 + bp * (cnp_hi + cnp_ph * (phs - phi_ref)) + cnp_sp * bsp)
             + wsp * (cnp_sw + cnp_sw3 * pwb * pwb) + cnp_m * wm)
 
