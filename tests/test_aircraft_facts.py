@@ -285,7 +285,7 @@ def test_closed_loop_medium_orbit_survives_at_1_4():
 
 
 # ------------------------------------------------------------------ figure 4: steady spins (yaw asymmetry on)
-# Design values at phi_s = -25 deg (tools/tune_fighter_spin.py -25; docs/aircraft.md): per direction a white
+# Design values at phi_s = -25 deg (fighter_tuning.coefficient_branch in cm0 + crossings; docs/aircraft.md): per direction a white
 # (aperiodically unstable, pitch saddle) spin at lower alpha and the flat spin (black: stable) at higher alpha.
 SPINS_25 = {  # (direction, kind): (alpha deg, p_w b/2V)
     ("left", "white"): (61.0649, -0.03168),
@@ -514,7 +514,7 @@ def test_rotary_derivatives_depend_on_the_mean_stabilator(alpha_deg):
 
 def rollcoupling_roll_rate(phs_deg, da_deg, **over):
     """Steady roll rate (deg/s) of fighter_rollcoupling (eq. 4.1) at the aileron da, by Newton continued
-    from da = 0 in 0.5 deg steps (own method; krit's continuation in tools/tune_fighter_rollcoupling.py)."""
+    from da = 0 in 0.5 deg steps (own method; krit's continuation in fighter_tuning.aileron_branch)."""
     m = get_model("fighter_rollcoupling")
     p = m.param_vector({"phi_s": phs_deg})
     for kk, v in over.items():
@@ -536,12 +536,15 @@ def rollcoupling_roll_rate(phs_deg, da_deg, **over):
 
 
 def test_stabilator_changes_the_roll_rate_under_aileron():
-    # krit continuation in da (tools/tune_fighter_rollcoupling.py, branch crossings corrected by fsolve):
+    # krit continuation in da (krit_cli.models.fighter_tuning.aileron_branch, branch crossings corrected by Newton),
+    # with the roll-rate band of figure 3 removed (clp_r = 0: it makes the roll rate fold at da = -3.9 .. -7.0 deg,
+    # tests/test_fig03_rollcoupling.py), so that the stabilator term alone is measured:
     # da = -15 deg, phi_s = 0: 94.895 deg/s with the stabilator term, 73.244 without (less roll damping);
     # phi_s = -10 deg: 45.257 with, 47.099 without; at phi_s = phi_m = -5 deg the term vanishes.
-    off = {"clp_m": 0.0, "cnp_m": 0.0}
-    assert rollcoupling_roll_rate(-5.0, -15.0) == pytest.approx(rollcoupling_roll_rate(-5.0, -15.0, **off), abs=1e-9)
-    assert rollcoupling_roll_rate(0.0, -15.0) == pytest.approx(94.895, abs=2e-3)
+    band = {"clp_r": 0.0}
+    off = {"clp_m": 0.0, "cnp_m": 0.0, **band}
+    assert rollcoupling_roll_rate(-5.0, -15.0, **band) == pytest.approx(rollcoupling_roll_rate(-5.0, -15.0, **off), abs=1e-9)
+    assert rollcoupling_roll_rate(0.0, -15.0, **band) == pytest.approx(94.895, abs=2e-3)
     assert rollcoupling_roll_rate(0.0, -15.0, **off) == pytest.approx(73.244, abs=2e-3)
-    assert rollcoupling_roll_rate(-10.0, -15.0) == pytest.approx(45.257, abs=2e-3)
+    assert rollcoupling_roll_rate(-10.0, -15.0, **band) == pytest.approx(45.257, abs=2e-3)
     assert rollcoupling_roll_rate(-10.0, -15.0, **off) == pytest.approx(47.099, abs=2e-3)

@@ -136,7 +136,7 @@ demand: {{speed: 150.0}}
 
 def test_spin_trim_returns_the_controls_of_the_flat_spin(cli, tmp_path):
     """Second method: the stable left flat spin at phi_s = -25 deg, neutral aileron, found as an
-    equilibrium of the full model (tools/tune_fighter_spin.py, tests/test_aircraft_facts.py), has
+    equilibrium of the full model (tests/test_aircraft_facts.py, tests/test_fighter_tuning.py), has
     alpha = 68.928 deg and a rotation of -50.442 deg/s about the vertical; trimming for that alpha
     and rate (flight path free) returns phi_s = -25 deg and da = 0 to 1e-6 deg, and the trim is
     an equilibrium of the model (stable, as the flat spin is)."""

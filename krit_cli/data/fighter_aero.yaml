@@ -148,6 +148,15 @@ coefficients:
   cnp_sw3: {value: -20.0, description: "C_n_pw per (p_w b/2V)^2 in the spin region"}
   clb_sw: {value: 0.01,   description: "C_l_beta in the spin region (blended: (1 - W_s) C_l_beta + W_s clb_sw)"}
   cnb_sw: {value: 0.2,    description: "C_n_beta in the spin region (blended: (1 - W_s) C_n_beta + W_s cnb_sw)"}
+  #      nonlinear in sideslip there (figure 1: "in the region with C_l_beta > 0 the dependence of C_l and C_n on
+  #      sideslip is nonlinear"): clb_sw -> clb_sw + clb_swn M(beta), cnb_sw -> cnb_sw + cnb_swn M(beta),
+  #      M(beta) = S((|beta| - bet_sw0)/bet_sw) (S the C-infinity step above): EXACTLY 0 for |beta| <= bet_sw0,
+  #      so the steady spins (|beta| <= 2.5 deg) do not move; 1 for |beta| >= bet_sw0 + bet_sw: at large
+  #      sideslip the dihedral turns stable and the weathercock stability is lost
+  clb_swn: {value: -0.2,  description: "C_l_beta change in the spin region for |beta| >= bet_sw0 + bet_sw"}
+  cnb_swn: {value: -0.3,  description: "C_n_beta change in the spin region for |beta| >= bet_sw0 + bet_sw"}
+  bet_sw0: {value: 4.0,   unit: rad, description: "sideslip below which the spin-region C_l_beta, C_n_beta are constant"}
+  bet_sw: {value: 10.0,   unit: rad, description: "sideslip ramp width of the spin-region nonlinearity"}
   # ---- stabilator dependence of the rotary derivatives at moderate alpha (roll coupling, figure 3):
   #      W_m(a) = exp(1 - 1/(1 - d^2)), d = (2a - mw_lo - mw_hi)/(mw_hi - mw_lo), for |d| < 1, EXACTLY 0
   #      outside (mw_lo, mw_hi) (so the wing-rock range, alpha > 20 deg, is untouched):

@@ -62,6 +62,7 @@ AERO_NAMES = (
     "sw_lo", "sw_hi", "sw_r", "clp_sw", "cnp_sw", "cnp_sw3", "clb_sw", "cnb_sw",
     "mw_lo", "mw_hi", "clp_m", "cnp_m", "phi_m",
     "clp_r", "rr0", "rr_a", "rr_k",
+    "clb_swn", "cnb_swn", "bet_sw0", "bet_sw",
 )
 N_AERO = len(AERO_NAMES)
 AERO_CLD1 = AERO_NAMES.index("cld1")  # start of the unsteady block (cld1 .. rho4, alpha_ref, alpha_w)
@@ -191,6 +192,7 @@ def _aero_block(p, ao):
         p[ao + 88], p[ao + 89], p[ao + 90], p[ao + 91], p[ao + 92], p[ao + 93], p[ao + 94], p[ao + 95],
         p[ao + 96], p[ao + 97], p[ao + 98], p[ao + 99], p[ao + 100], p[ao + 101], p[ao + 102], p[ao + 103],
         p[ao + 104], p[ao + 105], p[ao + 106], p[ao + 107], p[ao + 108], p[ao + 109], p[ao + 110], p[ao + 111],
+        p[ao + 112], p[ao + 113], p[ao + 114], p[ao + 115],
     )
 
 
@@ -248,7 +250,8 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
      clp_sp, cnp_sp, cm_sp,
      sw_lo, sw_hi, sw_r, clp_sw, cnp_sw, cnp_sw3, clb_sw, cnb_sw,
      mw_lo, mw_hi, clp_m, cnp_m, phi_m,
-     clp_r, rr0, rr_a, rr_k) = _aero_block(p, ao)
+     clp_r, rr0, rr_a, rr_k,
+     clb_swn, cnb_swn, bet_sw0, bet_sw) = _aero_block(p, ao)
 
     # longitudinal
     cx = cx0 + cx_a * a + cx_a2 * a * a + cx_ph2 * phs * phs
@@ -272,8 +275,12 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
               + (cnbn1 + cnbn1_a * tstep) * _nsat(beta, bet1) + (cnbn2 + cnbn2_a * tstep) * _nsat4(beta, bet2)
               + (cnbn3 + cnbn3_a * tstep) * _nsat4(beta, bet3) + (cnbn4 + cnbn4_a * tstep) * _nsat4(beta, bet4))
     # spin region: the static lateral derivatives blend into clb_sw, cnb_sw
-    clbeta = (1.0 - wsp) * clbeta + wsp * clb_sw
-    cnbeta = (1.0 - wsp) * cnbeta + wsp * cnb_sw
+    # (nonlinear in beta there: exactly linear for |beta| <= bet_sw0, changed by clb_swn, cnb_swn for
+    # |beta| >= bet_sw0 + bet_sw, C-infinity step between)
+    if wsp != 0.0:
+        nsw = _smooth_step((abs(beta) - bet_sw0) / bet_sw)
+        clbeta = (1.0 - wsp) * clbeta + wsp * (clb_sw + clb_swn * nsw)
+        cnbeta = (1.0 - wsp) * cnbeta + wsp * (cnb_sw + cnb_swn * nsw)
 
     # rotary (coning) derivatives, depending on the mean stabilator (moderate-alpha window wm,
     # exactly zero outside (mw_lo, mw_hi)) and, in the spin window, on |p_w b/2V| (rotary balance)
