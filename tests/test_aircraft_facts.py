@@ -450,13 +450,15 @@ def _aero(p, ao, alpha, beta, pwb, phs, asym=0.0):
 def test_spin_and_stabilator_terms_vanish_exactly_over_the_wing_rock_range():
     """Alpha 20..57.5 deg holds every trim and orbit of figures 5-13 (measured 22.6..42.4 deg) and the
     C_l_beta zero of figure 1 (57.1 deg): changing the spin-region (*_sw) and moderate-alpha (clp_m, cnp_m)
-    coefficients changes nothing there (bitwise)."""
+    coefficients, the roll-rate band of figure 3 (clp_r, rr0, rr_k) and the sideslip nonlinearity of the
+    spin region (clb_swn, cnb_swn, bet_sw0, bet_sw) changes nothing there (bitwise)."""
     m = get_model("fighter_open")
     ao = m.extras["aero_offset"]
     p = m.param_vector()
     q = p.copy()
     for name, v in (("clp_sw", 0.7), ("cnp_sw", -0.4), ("cnp_sw3", 13.0), ("clb_sw", -0.3), ("cnb_sw", 0.9),
-                    ("clp_m", -3.0), ("cnp_m", 2.0), ("clp_r", -1.5), ("rr0", 0.02), ("rr_k", 3.0)):
+                    ("clp_m", -3.0), ("cnp_m", 2.0), ("clp_r", -1.5), ("rr0", 0.02), ("rr_k", 3.0),
+                    ("clb_swn", 0.6), ("cnb_swn", 0.9), ("bet_sw0", 0.5 * DEG), ("bet_sw", 3 * DEG)):
         q[m.param_index(name)] = v
     rng = np.random.default_rng(3)
     for a_deg in np.linspace(20.0, 57.5, 376):

@@ -10,7 +10,7 @@
 # derivatives are per radian of the angle they multiply; rates are non-dimensional
 # (p_w b/2V, r_w b/2V, q cbar/2V).  alpha, phi_s, eta, da, dr in radians inside the formulas.
 #
-# The values were obtained by tools/tune_fighter*.py (see docs/aircraft.md for the log).
+# The values were tuned with krit itself (krit_cli/models/fighter_tuning.py; the why of each step: docs/aircraft.md).
 coefficients:
   # ---- C_X(alpha, phi_s) = cx0 + cx_a a + cx_a2 a^2 + cx_ph2 phi_s^2
   cx0:    {value: -0.03,  description: "axial force at alpha = 0"}
@@ -133,7 +133,7 @@ coefficients:
   clp_sp: {value: 0.28,    description: "C_l_pw change in the spin region"}
   cnp_sp: {value: -0.2,    description: "C_n_pw change in the spin region"}
   cm_sp:  {value: 0.3,    description: "C_m change (pitch-up) in the spin region"}
-  # ---- flat-spin region (rotary-balance data of the spin, tools/tune_fighter_spin.py).
+  # ---- flat-spin region (rotary-balance data of the spin; docs/aircraft.md, rows 12-17).
   #      W_s(a) = S((a - sw_lo)/sw_r) S((sw_hi - a)/sw_r), S the C-infinity step (S(t) = 0 for t <= 0,
   #      1 for t >= 1, e(t)/(e(t) + e(1 - t)) between, e(t) = exp(-1/t)): EXACTLY 0 for a <= sw_lo
   #      (the wing-rock range and the C_l_beta zero at 57.1 deg are untouched) and exactly 1 on [sw_lo + sw_r, sw_hi - sw_r].
