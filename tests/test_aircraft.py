@@ -129,8 +129,11 @@ def aero_reference(c, a, beta, pwb, qb, rwb, phs, eta, da, dr, asym, basym):
     for k in (2, 3, 4):
         cnbeta += (c[f"cnbn{k}"] + c[f"cnbn{k}_a"] * T) * N4(beta, c[f"bet{k}"])
     Ws = _plateau_ref(a, c["sw_lo"], c["sw_hi"], c["sw_r"])
-    clbeta = (1 - Ws) * clbeta + Ws * c["clb_sw"]
-    cnbeta = (1 - Ws) * cnbeta + Ws * c["cnb_sw"]
+    # spin region nonlinear in beta beyond a dead zone (figure 1): M = S((|beta| - bet_sw0)/bet_sw)
+    t = (abs(beta) - c["bet_sw0"]) / c["bet_sw"]
+    M = 0.0 if t <= 0 else 1.0 if t >= 1 else math.exp(-1 / t) / (math.exp(-1 / t) + math.exp(-1 / (1 - t)))
+    clbeta = (1 - Ws) * clbeta + Ws * (c["clb_sw"] + c["clb_swn"] * M)
+    cnbeta = (1 - Ws) * cnbeta + Ws * (c["cnb_sw"] + c["cnb_swn"] * M)
     Bp = _bump(a, c["clp_c"], c["clp_w"])
     Bsp = _bump(a, c["as_c"], c["as_w"])
     Wm = _window_ref(a, c["mw_lo"], c["mw_hi"]) * (phs - c["phi_m"])
