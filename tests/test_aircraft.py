@@ -119,6 +119,7 @@ def aero_reference(c, a, beta, pwb, qb, rwb, phs, eta, da, dr, asym, basym):
     CZ = -(c["cz_sc"] * sa * ca + c["cz_ss"] * sa * sa) + c["cz_ph"] * phs
     Cm = (c["cm0"] + c["cm_a"] * a + c["cm_a2"] * a * a + c["cm_ph"] * phs + c["cm_sp"] * _bump(a, c["as_c"], c["as_w"])
           + (c["cmq0"] + c["cmq_a"] * a) * qb)
+    Cm += c["cm_b"] * _plateau_ref(a, c["mb_lo"], c["mb_hi"], c["mb_r"])  # pitch-up plateau (figure 4a)
     fa, fr = 1 - c["k_da"] * da * da, 1 - c["k_dr"] * dr * dr
     CY = c["cy_b"] * beta + c["cy_rw"] * rwb + c["cy_da"] * fa * da + c["cy_dr"] * fr * dr
     Bl = _bump(a, c["clb_c"], c["clb_w"])

@@ -286,8 +286,11 @@ def test_closed_loop_medium_orbit_survives_at_1_4():
 
 # ------------------------------------------------------------------ figure 4: steady spins (yaw asymmetry on)
 # Design values at phi_s = -25 deg (fighter_tuning.coefficient_branch in cm0 + crossings; docs/aircraft.md): per direction a white
-# (aperiodically unstable, pitch saddle) spin at lower alpha and the flat spin (black: stable) at higher alpha.
+# (aperiodically unstable, pitch saddle) spin at lower alpha and the flat spin (black: stable) at higher alpha, and
+# below the white one a lower black spin (oscillatory unstable; from the pitch-up plateau cm_b W_b, figure 4a).
 SPINS_25 = {  # (direction, kind): (alpha deg, p_w b/2V)
+    ("left", "low"): (60.223, -0.0218),
+    ("right", "low"): (60.209, +0.0131),
     ("left", "white"): (61.0649, -0.03168),
     ("left", "flat"): (68.9284, -0.06372),
     ("right", "white"): (61.4828, +0.02667),
@@ -359,8 +362,8 @@ def _match(found, alpha_deg, pwb):
 
 def test_flat_spin_is_the_black_point_at_the_higher_alpha(spins25):
     found, p = spins25
-    # exactly the four design spins: per direction one white spin and, at higher alpha, the flat spin
-    assert len(found) == 4, [(x[0] / DEG, coning(x)) for x in found]
+    # exactly the six design spins: per direction a lower black spin, one white spin and, at higher alpha, the flat spin
+    assert len(found) == 6, [(x[0] / DEG, coning(x)) for x in found]
     for side in ("left", "right"):
         xw = _match(found, *SPINS_25[(side, "white")])
         xf = _match(found, *SPINS_25[(side, "flat")])
@@ -380,17 +383,31 @@ def test_left_and_right_spins_differ_because_of_the_yaw_asymmetry(spins25):
     assert xr[0] - xl[0] > 0.5 * DEG  # measured 70.00 vs 68.93 deg
     # without C_n_as (asym_at_beta0 = 0) the spin region is mirror symmetric: left = mirror image of right
     sym, _ = find_spins(-25.0, asym=0.0)
-    assert len(sym) == 4
+    assert len(sym) == 6
     mirror = np.array([1, -1, -1, 1, -1, 1, 1, -1])
     for x in sym:
         assert any(np.allclose(mirror * x, y, atol=1e-7) for y in sym if y is not x)
+
+
+def test_a_lower_black_spin_per_direction_below_the_white_one(spins25):
+    """Figure 4a: black points (stable or oscillatory unstable) besides the flat spin, one white point per
+    direction: below each white spin a black one (no real positive eigenvalue; oscillatory unstable,
+    measured max Re +0.152 left, +0.166 right) with a rotation of |p_w b/2V| > 0.01."""
+    found, p = spins25
+    for side in ("left", "right"):
+        xl = _match(found, *SPINS_25[(side, "low")])
+        xw = _match(found, *SPINS_25[(side, "white")])
+        kl, sl = classify(xl, p)
+        assert kl == "black" and sl < 0.3
+        assert xl[0] < xw[0] and abs(coning(xl)) > 0.01
+        assert np.sign(coning(xl)) == (1 if side == "right" else -1)
 
 
 @pytest.mark.slow
 def test_spin_enumeration_is_complete_along_the_roll_yaw_curves(spins25):
     """Second method: krit continuation in cm0 (which enters only the pitch balance) traces the
     roll/yaw-balance curves through the spins, folds included; every crossing of the nominal cm0
-    with |p_w b/2V| > 0.005 and |beta| < 30 deg is one of the four spins."""
+    with |p_w b/2V| > 0.005 and |beta| < 30 deg is one of the six spins."""
     from krit_cli.numerics.equilibria import continue_equilibrium
     from krit_cli.numerics.results import ContinuationSettings
 

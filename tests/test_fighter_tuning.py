@@ -29,8 +29,9 @@ def test_closed_loop_hopf_boundary_at_k_beta_1_2():
 
 def test_continuation_in_cm0_finds_the_left_spins():
     """The roll/yaw-balance curve (continuation in cm0, which enters the pitch balance only) crosses the
-    nominal cm0 at the left white spin (61.065 deg, aperiodically unstable) and the left flat spin
-    (68.928 deg, stable, p_w b/2V = -0.0637), the values fsolve finds in tests/test_aircraft_facts.py."""
+    nominal cm0 at the left lower black spin (60.223 deg, oscillatory unstable), the left white spin
+    (61.065 deg, aperiodically unstable) and the left flat spin (68.928 deg, stable, p_w b/2V = -0.0637),
+    the values fsolve finds in tests/test_aircraft_facts.py."""
     m = get_model("fighter_open")
     p = ft.params(m, {"phi_s": -25.0, "asym_at_beta0": 1.0})
     x, ev = ft.equilibrium(m, ft.spin_state(68.9 * DEG, -2.5 * DEG, -50.4 * DEG, 62.7, -19.3 * DEG, -9.5 * DEG), p)
@@ -38,10 +39,10 @@ def test_continuation_in_cm0_finds_the_left_spins():
     br = ft.coefficient_branch(m, x, p, "cm0", 0.3, direction=-1)
     spins = [(y[0] / DEG, ft.coning_rate(y), e) for y, e in ft.crossings(m, br) if abs(ft.coning_rate(y)) > 0.005]
     alphas = sorted(round(a, 2) for a, _, _ in spins)
-    assert alphas == [pytest.approx(61.07, abs=0.01), pytest.approx(68.93, abs=0.01)]
+    assert alphas == [pytest.approx(60.22, abs=0.01), pytest.approx(61.07, abs=0.01), pytest.approx(68.93, abs=0.01)]
     for a, c, e in spins:
         real_unstable = np.any((e.real > 1e-6) & (np.abs(e.imag) < 1e-9))
-        assert real_unstable == (a < 65)  # white (aperiodic) below, black (stable) above
+        assert real_unstable == (61.0 < a < 65)  # black (oscillatory) below, white (aperiodic), black (stable) above
         assert c < 0
 
 

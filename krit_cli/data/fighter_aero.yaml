@@ -177,3 +177,10 @@ coefficients:
   rr0:    {value: 0.035,  description: "roll-rate scale rho_r of the damping loss at alpha = 0 (p_w b/2V)"}
   rr_a:   {value: -2.0,   description: "alpha dependence of rho_r: rho_r = rr0 exp(rr_a alpha), per rad"}
   rr_k:   {value: 2.0,    description: "upper end of the roll-rate band, as a multiple of rho_r"}
+  # ---- pitch-up plateau just below the white spins (figure 4a: a lower black spin per direction):
+  #      C_m += cm_b W_b(a), W_b(a) = S((a - mb_lo)/mb_r) S((mb_hi - a)/mb_r) (the plateau form of W_s):
+  #      EXACTLY 0 outside (mb_lo, mb_hi), so the wing-rock range and the white and flat spins do not move
+  cm_b:   {value: 0.1,    description: "pitching-moment change on the plateau W_b"}
+  mb_lo:  {value: 54.5,   unit: rad, description: "lower end of the plateau W_b"}
+  mb_hi:  {value: 60.6,   unit: rad, description: "upper end of the plateau W_b"}
+  mb_r:   {value: 1.0,    unit: rad, description: "ramp width of the plateau W_b"}

@@ -63,6 +63,7 @@ AERO_NAMES = (
     "mw_lo", "mw_hi", "clp_m", "cnp_m", "phi_m",
     "clp_r", "rr0", "rr_a", "rr_k",
     "clb_swn", "cnb_swn", "bet_sw0", "bet_sw",
+    "cm_b", "mb_lo", "mb_hi", "mb_r",
 )
 N_AERO = len(AERO_NAMES)
 AERO_CLD1 = AERO_NAMES.index("cld1")  # start of the unsteady block (cld1 .. rho4, alpha_ref, alpha_w)
@@ -192,7 +193,7 @@ def _aero_block(p, ao):
         p[ao + 88], p[ao + 89], p[ao + 90], p[ao + 91], p[ao + 92], p[ao + 93], p[ao + 94], p[ao + 95],
         p[ao + 96], p[ao + 97], p[ao + 98], p[ao + 99], p[ao + 100], p[ao + 101], p[ao + 102], p[ao + 103],
         p[ao + 104], p[ao + 105], p[ao + 106], p[ao + 107], p[ao + 108], p[ao + 109], p[ao + 110], p[ao + 111],
-        p[ao + 112], p[ao + 113], p[ao + 114], p[ao + 115],
+        p[ao + 112], p[ao + 113], p[ao + 114], p[ao + 115], p[ao + 116], p[ao + 117], p[ao + 118], p[ao + 119],
     )
 
 
@@ -251,7 +252,8 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
      sw_lo, sw_hi, sw_r, clp_sw, cnp_sw, cnp_sw3, clb_sw, cnb_sw,
      mw_lo, mw_hi, clp_m, cnp_m, phi_m,
      clp_r, rr0, rr_a, rr_k,
-     clb_swn, cnb_swn, bet_sw0, bet_sw) = _aero_block(p, ao)
+     clb_swn, cnb_swn, bet_sw0, bet_sw,
+     cm_b, mb_lo, mb_hi, mb_r) = _aero_block(p, ao)
 
     # longitudinal
     cx = cx0 + cx_a * a + cx_a2 * a * a + cx_ph2 * phs * phs
@@ -260,6 +262,8 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
     # flat-spin region: plateau W_s, exactly zero outside (sw_lo, sw_hi), exactly one between the ramps
     wsp = _plateau(a, sw_lo, sw_hi, sw_r)
     cm = cm0 + cm_a * a + cm_a2 * a * a + cm_ph * phs + cm_sp * bsp + (cmq0 + cmq_a * a) * qb
+    if cm_b != 0.0:  # pitch-up plateau below the white spins (figure 4a lower black spin)
+        cm += cm_b * _plateau(a, mb_lo, mb_hi, mb_r)
 
     # controls with power loss at large deflection
     fa = 1.0 - k_da * da * da
