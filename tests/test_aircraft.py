@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from krit_cli.models import get_model
-from krit_cli.models.aircraft import fighter as ac
+from krit_cli.models.aircraft.fighter import fighter as ac
 
 DEG = math.pi / 180.0
 RNG = np.random.default_rng(1998)
@@ -119,6 +119,7 @@ def aero_reference(c, a, beta, pwb, qb, rwb, phs, eta, da, dr, asym, basym):
     CZ = -(c["cz_sc"] * sa * ca + c["cz_ss"] * sa * sa) + c["cz_ph"] * phs
     Cm = (c["cm0"] + c["cm_a"] * a + c["cm_a2"] * a * a + c["cm_ph"] * phs + c["cm_sp"] * _bump(a, c["as_c"], c["as_w"])
           + (c["cmq0"] + c["cmq_a"] * a) * qb)
+    Cm += c["cm_b"] * _plateau_ref(a, c["mb_lo"], c["mb_hi"], c["mb_r"])  # pitch-up plateau (figure 4a)
     fa, fr = 1 - c["k_da"] * da * da, 1 - c["k_dr"] * dr * dr
     CY = c["cy_b"] * beta + c["cy_rw"] * rwb + c["cy_da"] * fa * da + c["cy_dr"] * fr * dr
     Bl = _bump(a, c["clb_c"], c["clb_w"])
@@ -129,14 +130,19 @@ def aero_reference(c, a, beta, pwb, qb, rwb, phs, eta, da, dr, asym, basym):
     for k in (2, 3, 4):
         cnbeta += (c[f"cnbn{k}"] + c[f"cnbn{k}_a"] * T) * N4(beta, c[f"bet{k}"])
     Ws = _plateau_ref(a, c["sw_lo"], c["sw_hi"], c["sw_r"])
-    clbeta = (1 - Ws) * clbeta + Ws * c["clb_sw"]
-    cnbeta = (1 - Ws) * cnbeta + Ws * c["cnb_sw"]
+    # spin region nonlinear in beta beyond a dead zone (figure 1): M = S((|beta| - bet_sw0)/bet_sw)
+    t = (abs(beta) - c["bet_sw0"]) / c["bet_sw"]
+    M = 0.0 if t <= 0 else 1.0 if t >= 1 else math.exp(-1 / t) / (math.exp(-1 / t) + math.exp(-1 / (1 - t)))
+    clbeta = (1 - Ws) * clbeta + Ws * (c["clb_sw"] + c["clb_swn"] * M)
+    cnbeta = (1 - Ws) * cnbeta + Ws * (c["cnb_sw"] + c["cnb_swn"] * M)
     Bp = _bump(a, c["clp_c"], c["clp_w"])
     Bsp = _bump(a, c["as_c"], c["as_w"])
     Wm = _window_ref(a, c["mw_lo"], c["mw_hi"]) * (phs - c["phi_m"])
     clpw = c["clp0"] + Bp * (c["clp_hi"] + c["clp_ph"] * (phs - c["phi_ref"])) + c["clp_sp"] * Bsp
     cnpw = c["cnp0"] + Bp * (c["cnp_hi"] + c["cnp_ph"] * (phs - c["phi_ref"])) + c["cnp_sp"] * Bsp
     clpw = (1 - Ws) * clpw + Ws * c["clp_sw"] + c["clp_m"] * Wm
+    rho_r = c["rr0"] * math.exp(c["rr_a"] * a)  # roll-rate band of the damping loss (figure 3)
+    clpw += c["clp_r"] * _window_ref(a, c["mw_lo"], c["mw_hi"]) * (N4(pwb, rho_r) - N4(pwb, c["rr_k"] * rho_r))
     cnpw = (1 - Ws) * cnpw + Ws * (c["cnp_sw"] + c["cnp_sw3"] * pwb * pwb) + c["cnp_m"] * Wm
     clrw = c["clr0"] + c["clr_a"] * a + c["clr_hi"] * Bp
     cnrw = c["cnr0"] + c["cnr_a"] * a + c["cnr_hi"] * Bp
@@ -398,7 +404,7 @@ def test_second_process_loads_the_compiled_rhs_from_cache():
     code = textwrap.dedent(
         """
         from krit_cli.models import get_model
-        from krit_cli.models.aircraft import fighter as ac
+        from krit_cli.models.aircraft.fighter import fighter as ac
         for n in ("fighter", "fighter_open", "fighter_rollcoupling"):
             m = get_model(n)
             m.evaluate(m.state_vector(), m.param_vector())

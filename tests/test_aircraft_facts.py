@@ -285,9 +285,12 @@ def test_closed_loop_medium_orbit_survives_at_1_4():
 
 
 # ------------------------------------------------------------------ figure 4: steady spins (yaw asymmetry on)
-# Design values at phi_s = -25 deg (tools/tune_fighter_spin.py -25; docs/aircraft.md): per direction a white
-# (aperiodically unstable, pitch saddle) spin at lower alpha and the flat spin (black: stable) at higher alpha.
+# Design values at phi_s = -25 deg (tuning.coefficient_branch in cm0 + crossings; docs/aircraft.md): per direction a white
+# (aperiodically unstable, pitch saddle) spin at lower alpha and the flat spin (black: stable) at higher alpha, and
+# below the white one a lower black spin (oscillatory unstable; from the pitch-up plateau cm_b W_b, figure 4a).
 SPINS_25 = {  # (direction, kind): (alpha deg, p_w b/2V)
+    ("left", "low"): (60.223, -0.0218),
+    ("right", "low"): (60.209, +0.0131),
     ("left", "white"): (61.0649, -0.03168),
     ("left", "flat"): (68.9284, -0.06372),
     ("right", "white"): (61.4828, +0.02667),
@@ -359,8 +362,8 @@ def _match(found, alpha_deg, pwb):
 
 def test_flat_spin_is_the_black_point_at_the_higher_alpha(spins25):
     found, p = spins25
-    # exactly the four design spins: per direction one white spin and, at higher alpha, the flat spin
-    assert len(found) == 4, [(x[0] / DEG, coning(x)) for x in found]
+    # exactly the six design spins: per direction a lower black spin, one white spin and, at higher alpha, the flat spin
+    assert len(found) == 6, [(x[0] / DEG, coning(x)) for x in found]
     for side in ("left", "right"):
         xw = _match(found, *SPINS_25[(side, "white")])
         xf = _match(found, *SPINS_25[(side, "flat")])
@@ -380,17 +383,31 @@ def test_left_and_right_spins_differ_because_of_the_yaw_asymmetry(spins25):
     assert xr[0] - xl[0] > 0.5 * DEG  # measured 70.00 vs 68.93 deg
     # without C_n_as (asym_at_beta0 = 0) the spin region is mirror symmetric: left = mirror image of right
     sym, _ = find_spins(-25.0, asym=0.0)
-    assert len(sym) == 4
+    assert len(sym) == 6
     mirror = np.array([1, -1, -1, 1, -1, 1, 1, -1])
     for x in sym:
         assert any(np.allclose(mirror * x, y, atol=1e-7) for y in sym if y is not x)
+
+
+def test_a_lower_black_spin_per_direction_below_the_white_one(spins25):
+    """Figure 4a: black points (stable or oscillatory unstable) besides the flat spin, one white point per
+    direction: below each white spin a black one (no real positive eigenvalue; oscillatory unstable,
+    measured max Re +0.152 left, +0.166 right) with a rotation of |p_w b/2V| > 0.01."""
+    found, p = spins25
+    for side in ("left", "right"):
+        xl = _match(found, *SPINS_25[(side, "low")])
+        xw = _match(found, *SPINS_25[(side, "white")])
+        kl, sl = classify(xl, p)
+        assert kl == "black" and sl < 0.3
+        assert xl[0] < xw[0] and abs(coning(xl)) > 0.01
+        assert np.sign(coning(xl)) == (1 if side == "right" else -1)
 
 
 @pytest.mark.slow
 def test_spin_enumeration_is_complete_along_the_roll_yaw_curves(spins25):
     """Second method: krit continuation in cm0 (which enters only the pitch balance) traces the
     roll/yaw-balance curves through the spins, folds included; every crossing of the nominal cm0
-    with |p_w b/2V| > 0.005 and |beta| < 30 deg is one of the four spins."""
+    with |p_w b/2V| > 0.005 and |beta| < 30 deg is one of the six spins."""
     from krit_cli.numerics.equilibria.continuation import continue_equilibrium
     from krit_cli.numerics.core.results import ContinuationSettings
 
@@ -450,13 +467,15 @@ def _aero(p, ao, alpha, beta, pwb, phs, asym=0.0):
 def test_spin_and_stabilator_terms_vanish_exactly_over_the_wing_rock_range():
     """Alpha 20..57.5 deg holds every trim and orbit of figures 5-13 (measured 22.6..42.4 deg) and the
     C_l_beta zero of figure 1 (57.1 deg): changing the spin-region (*_sw) and moderate-alpha (clp_m, cnp_m)
-    coefficients changes nothing there (bitwise)."""
+    coefficients, the roll-rate band of figure 3 (clp_r, rr0, rr_k) and the sideslip nonlinearity of the
+    spin region (clb_swn, cnb_swn, bet_sw0, bet_sw) changes nothing there (bitwise)."""
     m = get_model("fighter_open")
     ao = m.extras["aero_offset"]
     p = m.param_vector()
     q = p.copy()
     for name, v in (("clp_sw", 0.7), ("cnp_sw", -0.4), ("cnp_sw3", 13.0), ("clb_sw", -0.3), ("cnb_sw", 0.9),
-                    ("clp_m", -3.0), ("cnp_m", 2.0)):
+                    ("clp_m", -3.0), ("cnp_m", 2.0), ("clp_r", -1.5), ("rr0", 0.02), ("rr_k", 3.0),
+                    ("clb_swn", 0.6), ("cnb_swn", 0.9), ("bet_sw0", 0.5 * DEG), ("bet_sw", 3 * DEG)):
         q[m.param_index(name)] = v
     rng = np.random.default_rng(3)
     for a_deg in np.linspace(20.0, 57.5, 376):
@@ -504,12 +523,17 @@ def test_rotary_derivatives_depend_on_the_mean_stabilator(alpha_deg):
     bp = math.exp(-(((a - c["clp_c"]) / c["clp_w"]) ** 2))
     bas = math.exp(-(((a - c["as_c"]) / c["as_w"]) ** 2))
     ref = c["clp0"] + bp * (c["clp_hi"] + c["clp_ph"] * (0.0 - c["phi_ref"])) + c["clp_sp"] * bas + c["clp_m"] * W * (0.0 - c["phi_m"])
+    # + the roll-rate band clp_r W_m (N4(x; rho_r) - N4(x; rr_k rho_r)) of figure 3: x N4(x) is odd, so the
+    # central difference at x = h picks up clp_r W_m (N4(h; rho_r) - N4(h; rr_k rho_r))
+    rho_r = c["rr0"] * math.exp(c["rr_a"] * a)
+    n4 = lambda x, r: x**4 / (x**4 + r**4)  # noqa: E731
+    ref += c["clp_r"] * W * (n4(h, rho_r) - n4(h, c["rr_k"] * rho_r))
     assert pw[3] == pytest.approx(ref, rel=1e-8)
 
 
 def rollcoupling_roll_rate(phs_deg, da_deg, **over):
     """Steady roll rate (deg/s) of fighter_rollcoupling (eq. 4.1) at the aileron da, by Newton continued
-    from da = 0 in 0.5 deg steps (own method; krit's continuation in tools/tune_fighter_rollcoupling.py)."""
+    from da = 0 in 0.5 deg steps (own method; krit's continuation in tuning.aileron_branch)."""
     m = get_model("fighter_rollcoupling")
     p = m.param_vector({"phi_s": phs_deg})
     for kk, v in over.items():
@@ -531,12 +555,15 @@ def rollcoupling_roll_rate(phs_deg, da_deg, **over):
 
 
 def test_stabilator_changes_the_roll_rate_under_aileron():
-    # krit continuation in da (tools/tune_fighter_rollcoupling.py, branch crossings corrected by fsolve):
+    # krit continuation in da (krit_cli.models.aircraft.tuning.aileron_branch, branch crossings corrected by Newton),
+    # with the roll-rate band of figure 3 removed (clp_r = 0: it makes the roll rate fold at da = -3.9 .. -7.0 deg,
+    # tests/test_fig03_rollcoupling.py), so that the stabilator term alone is measured:
     # da = -15 deg, phi_s = 0: 94.895 deg/s with the stabilator term, 73.244 without (less roll damping);
     # phi_s = -10 deg: 45.257 with, 47.099 without; at phi_s = phi_m = -5 deg the term vanishes.
-    off = {"clp_m": 0.0, "cnp_m": 0.0}
-    assert rollcoupling_roll_rate(-5.0, -15.0) == pytest.approx(rollcoupling_roll_rate(-5.0, -15.0, **off), abs=1e-9)
-    assert rollcoupling_roll_rate(0.0, -15.0) == pytest.approx(94.895, abs=2e-3)
+    band = {"clp_r": 0.0}
+    off = {"clp_m": 0.0, "cnp_m": 0.0, **band}
+    assert rollcoupling_roll_rate(-5.0, -15.0, **band) == pytest.approx(rollcoupling_roll_rate(-5.0, -15.0, **off), abs=1e-9)
+    assert rollcoupling_roll_rate(0.0, -15.0, **band) == pytest.approx(94.895, abs=2e-3)
     assert rollcoupling_roll_rate(0.0, -15.0, **off) == pytest.approx(73.244, abs=2e-3)
-    assert rollcoupling_roll_rate(-10.0, -15.0) == pytest.approx(45.257, abs=2e-3)
+    assert rollcoupling_roll_rate(-10.0, -15.0, **band) == pytest.approx(45.257, abs=2e-3)
     assert rollcoupling_roll_rate(-10.0, -15.0, **off) == pytest.approx(47.099, abs=2e-3)

@@ -10,7 +10,7 @@
 # derivatives are per radian of the angle they multiply; rates are non-dimensional
 # (p_w b/2V, r_w b/2V, q cbar/2V).  alpha, phi_s, eta, da, dr in radians inside the formulas.
 #
-# The values were obtained by tools/tune_fighter*.py (see docs/aircraft.md for the log).
+# The values were tuned with krit itself (krit_cli/models/fighter_tuning.py; the why of each step: docs/aircraft.md).
 coefficients:
   # ---- C_X(alpha, phi_s) = cx0 + cx_a a + cx_a2 a^2 + cx_ph2 phi_s^2
   cx0:    {value: -0.03,  description: "axial force at alpha = 0"}
@@ -133,7 +133,7 @@ coefficients:
   clp_sp: {value: 0.28,    description: "C_l_pw change in the spin region"}
   cnp_sp: {value: -0.2,    description: "C_n_pw change in the spin region"}
   cm_sp:  {value: 0.3,    description: "C_m change (pitch-up) in the spin region"}
-  # ---- flat-spin region (rotary-balance data of the spin, tools/tune_fighter_spin.py).
+  # ---- flat-spin region (rotary-balance data of the spin; docs/aircraft.md, rows 12-17).
   #      W_s(a) = S((a - sw_lo)/sw_r) S((sw_hi - a)/sw_r), S the C-infinity step (S(t) = 0 for t <= 0,
   #      1 for t >= 1, e(t)/(e(t) + e(1 - t)) between, e(t) = exp(-1/t)): EXACTLY 0 for a <= sw_lo
   #      (the wing-rock range and the C_l_beta zero at 57.1 deg are untouched) and exactly 1 on [sw_lo + sw_r, sw_hi - sw_r].
@@ -148,6 +148,15 @@ coefficients:
   cnp_sw3: {value: -20.0, description: "C_n_pw per (p_w b/2V)^2 in the spin region"}
   clb_sw: {value: 0.01,   description: "C_l_beta in the spin region (blended: (1 - W_s) C_l_beta + W_s clb_sw)"}
   cnb_sw: {value: 0.2,    description: "C_n_beta in the spin region (blended: (1 - W_s) C_n_beta + W_s cnb_sw)"}
+  #      nonlinear in sideslip there (figure 1: "in the region with C_l_beta > 0 the dependence of C_l and C_n on
+  #      sideslip is nonlinear"): clb_sw -> clb_sw + clb_swn M(beta), cnb_sw -> cnb_sw + cnb_swn M(beta),
+  #      M(beta) = S((|beta| - bet_sw0)/bet_sw) (S the C-infinity step above): EXACTLY 0 for |beta| <= bet_sw0,
+  #      so the steady spins (|beta| <= 2.5 deg) do not move; 1 for |beta| >= bet_sw0 + bet_sw: at large
+  #      sideslip the dihedral turns stable and the weathercock stability is lost
+  clb_swn: {value: -0.2,  description: "C_l_beta change in the spin region for |beta| >= bet_sw0 + bet_sw"}
+  cnb_swn: {value: -0.3,  description: "C_n_beta change in the spin region for |beta| >= bet_sw0 + bet_sw"}
+  bet_sw0: {value: 4.0,   unit: rad, description: "sideslip below which the spin-region C_l_beta, C_n_beta are constant"}
+  bet_sw: {value: 10.0,   unit: rad, description: "sideslip ramp width of the spin-region nonlinearity"}
   # ---- stabilator dependence of the rotary derivatives at moderate alpha (roll coupling, figure 3):
   #      W_m(a) = exp(1 - 1/(1 - d^2)), d = (2a - mw_lo - mw_hi)/(mw_hi - mw_lo), for |d| < 1, EXACTLY 0
   #      outside (mw_lo, mw_hi) (so the wing-rock range, alpha > 20 deg, is untouched):
@@ -159,3 +168,19 @@ coefficients:
   clp_m:  {value: 1.0,    description: "d C_l_pw / d phi_s at the window centre"}
   cnp_m:  {value: 0.2,    description: "d C_n_pw / d phi_s at the window centre"}
   phi_m:  {value: -5.0,   unit: rad, description: "reference mean stabilator of the moderate-alpha term"}
+  # ---- loss of roll damping at high roll rate, moderate alpha (roll-coupling autorotation, figure 3):
+  #      C_l_pw += clp_r W_m(a) N4(p_w b/2V; rho_r(a)),  N4(x; rho) = x^4/(x^4 + rho^4),  rho_r(a) = rr0 exp(rr_a a)
+  #      (the wing tip going down meets a local incidence a + (2y/b) p_w b/2V: at high roll rate it
+  #      separates and the roll damping drops; the higher the trim alpha, the smaller the rate at which
+  #      it happens, rr_a < 0). Exactly 0 outside the window W_m (-10..20 deg), like clp_m.
+  clp_r:  {value: 0.8,    description: "change of C_l_pw at roll rates |p_w b/2V| >> rho_r (moderate alpha)"}
+  rr0:    {value: 0.035,  description: "roll-rate scale rho_r of the damping loss at alpha = 0 (p_w b/2V)"}
+  rr_a:   {value: -2.0,   description: "alpha dependence of rho_r: rho_r = rr0 exp(rr_a alpha), per rad"}
+  rr_k:   {value: 2.0,    description: "upper end of the roll-rate band, as a multiple of rho_r"}
+  # ---- pitch-up plateau just below the white spins (figure 4a: a lower black spin per direction):
+  #      C_m += cm_b W_b(a), W_b(a) = S((a - mb_lo)/mb_r) S((mb_hi - a)/mb_r) (the plateau form of W_s):
+  #      EXACTLY 0 outside (mb_lo, mb_hi), so the wing-rock range and the white and flat spins do not move
+  cm_b:   {value: 0.1,    description: "pitching-moment change on the plateau W_b"}
+  mb_lo:  {value: 54.5,   unit: rad, description: "lower end of the plateau W_b"}
+  mb_hi:  {value: 60.6,   unit: rad, description: "upper end of the plateau W_b"}
+  mb_r:   {value: 1.0,    unit: rad, description: "ramp width of the plateau W_b"}
