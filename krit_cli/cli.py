@@ -62,6 +62,14 @@ def _prefetch_plotting() -> None:
     threading.Thread(target=work, name="krit-prefetch-matplotlib", daemon=True).start()
 
 
+class _ModelFailure(Exception):
+    """The runner raised after the user's model raised (the report lines of the model failure)."""
+
+    def __init__(self, lines):
+        self.lines = list(lines)
+        super().__init__("; ".join(self.lines))
+
+
 class _ProgressBar:
     """A rich progress bar on stderr driven by the runner's progress callback."""
 
@@ -123,6 +131,12 @@ def run(
         try:
             result, files, t_run = _compute_and_write(loaded, runner, report, out_dir, study, list(set_), bar,
                                                       t_start, t_loaded)
+        except _ModelFailure as exc:
+            for line in exc.lines:
+                _err(f"FAILED: {line}")
+            _err(f"krit: {s.name}: the user model failed and the run could not continue; nothing was written "
+                 f"to {out_dir}")
+            raise typer.Exit(EXIT_FAILURE)
         except Exception as exc:  # a bug, not a numerical failure: the previous output is untouched
             if os.environ.get("KRIT_DEBUG"):
                 raise
@@ -144,7 +158,17 @@ def run(
 def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded):
     from .reports.atomic import staged_directory
 
-    result = runner(loaded, bar)
+    from .models.user_guard import model_failures, reset_guards
+
+    reset_guards(loaded.model)
+    try:
+        result = runner(loaded, bar)
+    except Exception:
+        failed = model_failures(loaded.model)
+        if failed:  # the user's model raised and the runner could not recover: say so, not "internal error"
+            raise _ModelFailure(failed) from None
+        raise
+    result.failures.extend(model_failures(loaded.model))
     t_run = time.perf_counter()
     bar("writing the report", 0, 1)
     meta = {

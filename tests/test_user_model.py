@@ -35,7 +35,8 @@ def test_example_model_loads_with_units(tmp_path):
     Jfd = np.column_stack([(m.evaluate(x + h * e, p) - m.evaluate(x - h * e, p)) / (2 * h) for e in np.eye(2)])
     np.testing.assert_allclose(J, Jfd, atol=1e-9)
     # compiled with the fixed signature (one overload) and cached on disk
-    assert len(m.rhs.signatures) == 1 and m.rhs._cache.__class__.__name__ != "NullCache"
+    compiled = m.extras["compiled"]["rhs"]  # m.rhs is its guard (models/user_guard.py)
+    assert len(compiled.signatures) == 1 and compiled._cache.__class__.__name__ != "NullCache"
 
 
 def test_defaults_are_interface_units(tmp_path):
@@ -135,7 +136,8 @@ def test_second_process_hits_numba_cache(tmp_path):
     shutil.copy(EXAMPLES / "my_model.py", tmp_path / "my_model.py")
     code = ("from krit_cli.models.user import load_user_model; import sys; "
             "m = load_user_model(sys.argv[1]); "
-            "print(sum(m.rhs.stats.cache_hits.values()), sum(m.jac.stats.cache_hits.values()))")
+            "c = m.extras['compiled']; "
+                "print(sum(c['rhs'].stats.cache_hits.values()), sum(c['jac'].stats.cache_hits.values()))")
     runs = [subprocess.run([sys.executable, "-c", code, str(tmp_path / "my_model.py")], capture_output=True,
                            text=True, check=True).stdout.split() for _ in range(2)]
     assert runs[0] == ["0", "0"]  # fresh copy: compiled

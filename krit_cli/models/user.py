@@ -90,15 +90,30 @@ def _first_numba_line(exc: Exception, file: str) -> str:
     return head
 
 
-def load_user_model(path) -> Model:
-    """Import and compile the user model file ``path``. Raises :class:`UserModelError`."""
+def load_user_model(path, *, probe: bool = True) -> Model:
+    """Import and compile the user model file ``path``. Raises :class:`UserModelError`.
+
+    With ``probe`` (the default) the file is first imported and its functions called in a
+    child process (:mod:`krit_cli.models.user_probe`): bounds checked, outputs pre-filled,
+    ``sys.exit`` / ``os._exit`` / crashes caught. The compiled functions are wrapped by
+    :func:`krit_cli.models.user_guard.guard`, so an exception part way through a run is a
+    reported model failure, not a crash of krit.
+    """
     path = Path(path).resolve()
     file = str(path)
+    if path.is_dir():
+        raise UserModelError(f"{file}: is a directory, not a model file (model.file names a .py file)")
     if not path.is_file():
         raise UserModelError(f"{file}: no such model file")
     key = (file, path.stat().st_mtime)
     if key in _CACHE:
         return _CACHE[key]
+    if probe:
+        from .user_probe import probe_model_file
+
+        problems = probe_model_file(path)
+        if problems:
+            raise UserModelError(problems)
     module_name = "krit_user_model_" + hashlib.sha1(file.encode()).hexdigest()[:12]
     spec = importlib.util.spec_from_file_location(module_name, file)
     if spec is None or spec.loader is None:
@@ -109,6 +124,8 @@ def load_user_model(path) -> Model:
         spec.loader.exec_module(module)
     except SyntaxError as exc:
         raise UserModelError(f"{file}:{exc.lineno}:{exc.offset or 0}: syntax error in model file: {exc.msg}") from None
+    except SystemExit as exc:
+        raise UserModelError(f"{file}: the model file called sys.exit({exc.code!r}) while being imported") from None
     except Exception as exc:  # the user's module raised while importing
         raise UserModelError(f"{file}: importing the model file failed: {type(exc).__name__}: {exc}") from None
     missing = [n for n in ("STATES", "PARAMETERS", "rhs") if not hasattr(module, n)]
@@ -122,6 +139,7 @@ def load_user_model(path) -> Model:
     from numba import njit
 
     from ..numerics.signatures import JAC_SIG, RHS_SIG
+    from .user_guard import guard
 
     def compile_one(name, sig):
         fn = getattr(module, name)
@@ -129,12 +147,21 @@ def load_user_model(path) -> Model:
             raise UserModelError(f"{file}: '{name}' must be a function")
         py = getattr(fn, "py_func", fn)
         try:
-            return njit(sig, cache=True)(py)
+            return njit(sig, cache=True)(py), py
         except Exception as exc:
             raise UserModelError(f"{file}: numba cannot compile '{name}': {_first_numba_line(exc, file)}") from None
 
-    rhs = compile_one("rhs", RHS_SIG)
-    jac = compile_one("jac", JAC_SIG) if getattr(module, "jac", None) is not None else None
+    n, m = len(states), len(params)
+    rhs_compiled, rhs_py = compile_one("rhs", RHS_SIG)
+    rhs, rhs_record = guard(rhs_compiled, "rhs", n, m)
+    guards = [("rhs", rhs_record, rhs_py)]
+    compiled = {"rhs": rhs_compiled}
+    jac = None
+    if getattr(module, "jac", None) is not None:
+        jac_compiled, jac_py = compile_one("jac", JAC_SIG)
+        jac, jac_record = guard(jac_compiled, "jac", n, m)
+        guards.append(("jac", jac_record, jac_py))
+        compiled["jac"] = jac_compiled
     model = Model(
         name=str(getattr(module, "NAME", path.stem)),
         description=str(getattr(module, "DESCRIPTION", f"user model {path.name}")),
@@ -143,14 +170,18 @@ def load_user_model(path) -> Model:
         rhs=rhs,
         jac=jac,
         source=file,
+        extras={"guards": guards, "compiled": compiled},
     )
     x = np.array([q.default for q in states])
     p = np.array([q.default for q in params])
     try:
-        model.evaluate(x, p)
-        if jac is not None:
-            model.jacobian(x, p)
+        f = model.evaluate(x, p)
+        J = model.jacobian(x, p) if jac is not None else np.zeros((1, 1))
     except Exception as exc:
         raise UserModelError(f"{file}: calling rhs/jac at the defaults failed: {type(exc).__name__}: {exc}") from None
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(J))):
+        from .user_guard import model_failures
+
+        raise UserModelError([f"{file}: rhs/jac is not finite at the defaults"] + model_failures(model))
     _CACHE[key] = model
     return model
