@@ -7,6 +7,7 @@ on stderr).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -116,33 +117,28 @@ def run(
         loaded = _load(study, list(set_))
         t_loaded = time.perf_counter()
         from .reports import get_report
-        from .reports.atomic import OutputError, check_output_dir
+        from .reports.atomic import OutputError, check_output_dir, output_lock, recover_leftovers
         from .runners import get_runner
 
         s = loaded.study
         out_dir = out if out is not None else Path(s.output.dir if s.output.dir else Path("outputs") / s.name)
+        stack = contextlib.ExitStack()
         try:
             check_output_dir(out_dir)
+            stack.enter_context(output_lock(out_dir))  # held until the report is in place, on every path
+            for line in recover_leftovers(out_dir):
+                _err(f"note: {out_dir}: {line} (left by an interrupted run)")
+            check_output_dir(out_dir)
         except OutputError as exc:
+            stack.close()
             _err(f"error: {exc}")
+            _err("krit: nothing was run")
             raise typer.Exit(EXIT_INVALID)
         runner = get_runner(s.kind)
         report = get_report(s.kind)
-        try:
-            result, files, t_run = _compute_and_write(loaded, runner, report, out_dir, study, list(set_), bar,
-                                                      t_start, t_loaded)
-        except _ModelFailure as exc:
-            for line in exc.lines:
-                _err(f"FAILED: {line}")
-            _err(f"krit: {s.name}: the user model failed and the run could not continue; nothing was written "
-                 f"to {out_dir}")
-            raise typer.Exit(EXIT_FAILURE)
-        except Exception as exc:  # a bug, not a numerical failure: the previous output is untouched
-            if os.environ.get("KRIT_DEBUG"):
-                raise
-            _err(f"krit: internal error: {type(exc).__name__}: {exc} (set KRIT_DEBUG=1 for the traceback); "
-                 f"nothing was written to {out_dir}")
-            raise typer.Exit(EXIT_FAILURE)
+        with stack:
+            result, files, t_run = _guarded_compute(loaded, runner, report, out_dir, study, list(set_), bar,
+                                                    t_start, t_loaded, s)
     elapsed = time.perf_counter() - t_start
     for w in result.warnings:
         _err(f"warning: {w}")
@@ -153,6 +149,24 @@ def run(
         raise typer.Exit(EXIT_FAILURE)
     if not quiet:
         _summary(result, out_dir, files, elapsed, t_run - t_loaded)
+
+
+def _guarded_compute(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded, s):
+    """:func:`_compute_and_write` with model failures and internal errors reported (exit 1)."""
+    try:
+        return _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded)
+    except _ModelFailure as exc:
+        for line in exc.lines:
+            _err(f"FAILED: {line}")
+        _err(f"krit: {s.name}: the user model failed and the run could not continue; nothing was written "
+             f"to {out_dir}")
+        raise typer.Exit(EXIT_FAILURE)
+    except Exception as exc:  # a bug, not a numerical failure: the previous output is untouched
+        if os.environ.get("KRIT_DEBUG"):
+            raise
+        _err(f"krit: internal error: {type(exc).__name__}: {exc} (set KRIT_DEBUG=1 for the traceback); "
+             f"nothing was written to {out_dir}")
+        raise typer.Exit(EXIT_FAILURE)
 
 
 def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded):

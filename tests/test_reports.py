@@ -159,9 +159,12 @@ def test_stability_runs():
 # ---------------------------------------------------------------------------- atomic output
 
 
+_KRIT_MANIFEST = '{"generator": "krit", "krit_version": "test", "files": ["branches.csv", "manifest.json"]}'
+
+
 def _krit_dir(path, text="old"):
     path.mkdir(parents=True)
-    (path / "manifest.json").write_text("{}")
+    (path / "manifest.json").write_text(_KRIT_MANIFEST)  # krit's marker and version (issue 14)
     (path / "branches.csv").write_text(text)
 
 
@@ -171,7 +174,7 @@ def test_staged_directory_replaces_previous_output(tmp_path):
     with staged_directory(out) as stage:
         assert stage.parent == tmp_path and stage != out
         write_text_atomic(stage / "branches.csv", "new")
-        (stage / "manifest.json").write_text("{}")
+        (stage / "manifest.json").write_text(_KRIT_MANIFEST)
     assert (out / "branches.csv").read_text() == "new"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]  # no temporary leftovers
 

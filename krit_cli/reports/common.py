@@ -30,7 +30,10 @@ def manifest(result, model, p, meta: dict, files: list[str], **sections) -> dict
 
     from .. import __version__
 
+    from .atomic import MARKER_KEY, MARKER_VALUE
+
     return {
+        MARKER_KEY: MARKER_VALUE,  # krit replaces a folder only if its manifest carries this and the version
         "krit_version": __version__,
         "kind": result.study.kind,
         "study_file": meta.get("study_file"),
