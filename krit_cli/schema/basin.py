@@ -15,7 +15,7 @@ from typing import Any, Literal, Optional
 
 from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_validator
 
-from .common import Loc, StudyBase, Strict, unknown_name
+from .common import MAX_STEPS, Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
 
 MAX_NODES = 250_000  # grid nodes per study (N1 * N2)
@@ -85,7 +85,7 @@ class DiscoverySpec(Strict):
     t_transient: PositiveFloat = Field(200.0, description="transient before looking for recurrence [s]")
     t_window: PositiveFloat = Field(100.0, description="window in which settled returns are sought [s]")
     recurrence_tol: PositiveFloat = Field(1e-3, description="return distance / motion extent accepted [-]")
-    max_candidates: PositiveInt = Field(12, description="unclassified end states examined at most [count]")
+    max_candidates: PositiveInt = Field(12, le=1000, description="unclassified end states examined at most [count]")
     seeds: list[dict[str, float]] = Field(
         default_factory=list, description="extra equilibrium guesses (state -> value) for Newton [interface units]"
     )
@@ -97,7 +97,7 @@ class IntegrationSpec(Strict):
     atol: PositiveFloat = Field(1e-10, description="absolute error tolerance per step [internal units]")
     t_max: PositiveFloat = Field(..., description="integration time limit per node; beyond it: unresolved [s]")
     bound: PositiveFloat = Field(1e8, description="a node diverged when any |state| exceeds this [internal units]")
-    max_steps: PositiveInt = Field(1_000_000, description="step budget per node [count]")
+    max_steps: PositiveInt = Field(1_000_000, le=MAX_STEPS, description="step budget per node [count]")
 
 
 class NeighbourhoodSpec(Strict):
@@ -109,7 +109,7 @@ class NeighbourhoodSpec(Strict):
         "larger span of the section ranges"
     )
     contraction: float = Field(0.9, gt=0.0, lt=1.0, description="required Poincare-map contraction on the disc [-]")
-    hits: PositiveInt = Field(2, description="consecutive secant-disc crossings that mean 'entered an orbit' [count]")
+    hits: PositiveInt = Field(2, le=1000, description="consecutive secant-disc crossings that mean 'entered an orbit' [count]")
 
 
 class BasinPlotSpec(Strict):

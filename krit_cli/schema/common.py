@@ -13,6 +13,13 @@ from pydantic import BaseModel, ConfigDict, Field, PositiveInt, field_validator,
 
 Loc = tuple  # a location path into the study data, e.g. ("continuation", "range", 0)
 
+# Upper bounds of sizes (memory and time guards: a value past them fails with MemoryError or
+# overflows a 64-bit count, so it is refused at validation, exit 2, with the bound named).
+MAX_DPI = 1200  # figures are about 8 x 6 in: 1200 dpi is 9600 x 7200 pixels
+MAX_STEPS = 1_000_000_000  # integrator step budgets
+MAX_BRANCH_POINTS = 1_000_000  # points per equilibrium branch (arrays of max_points + 2 rows)
+MAX_FAMILY_ORBITS = 10_000  # orbits per periodic-orbit family (each holds an ntst x ncol mesh)
+
 
 class Strict(BaseModel):
     """Base of all study blocks: unknown keys are errors."""
@@ -56,7 +63,7 @@ class OutputSpec(Strict):
     dir: Optional[str] = Field(
         None, description="output directory (relative to the working directory); default outputs/<name>"
     )
-    dpi: PositiveInt = Field(150, description="figure resolution [dots per inch]")
+    dpi: PositiveInt = Field(150, le=MAX_DPI, description="figure resolution [dots per inch]")
     formats: list[Literal["png", "pdf", "svg"]] = Field(
         default_factory=lambda: ["png"], description="figure formats written (diagram.<format>)"
     )

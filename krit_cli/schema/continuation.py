@@ -11,7 +11,7 @@ from typing import Literal, Optional, Union
 
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
-from .common import Loc, StudyBase, Strict, unknown_name
+from .common import MAX_BRANCH_POINTS, MAX_FAMILY_ORBITS, Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
 
 
@@ -35,9 +35,9 @@ class ContinuationBlock(Strict):
     ds: PositiveFloat = Field(0.01, description="initial arclength step [internal units of states and parameter]")
     ds_min: PositiveFloat = Field(1e-8, description="minimum arclength step [internal units]")
     ds_max: PositiveFloat = Field(0.1, description="maximum arclength step [internal units]")
-    max_points: PositiveInt = Field(1000, description="point budget per branch [count]")
+    max_points: PositiveInt = Field(1000, le=MAX_BRANCH_POINTS, description="point budget per branch [count]")
     newton_tol: PositiveFloat = Field(1e-10, description="corrector tolerance on ||F||_inf [internal units of dx/dt]")
-    max_newton_iter: PositiveInt = Field(7, description="corrector iterations per step [count]")
+    max_newton_iter: PositiveInt = Field(7, le=100, description="corrector iterations per step [count]")
     param_weight: PositiveFloat = Field(1.0, description="weight of the parameter in the arclength norm [-]")
     state_bound: PositiveFloat = Field(1e6, description="stop when any |state| exceeds this [internal units]")
 
@@ -54,7 +54,7 @@ class DetectSpec(Strict):
 
 class BranchSwitchingSpec(Strict):
     enabled: bool = Field(True, description="follow the secondary branches at branch points")
-    max_branches: PositiveInt = Field(20, description="total branch budget [count]")
+    max_branches: PositiveInt = Field(20, le=1000, description="total branch budget [count]")
 
 
 class SearchSpec(Strict):
@@ -122,9 +122,9 @@ class OrbitsSpec(Strict):
     )
     ds_min: PositiveFloat = Field(1e-7, description="minimum arclength step [internal units]")
     ds_max: PositiveFloat = Field(0.5, description="maximum arclength step [internal units]")
-    max_points: PositiveInt = Field(200, description="orbit budget per family [count]")
+    max_points: PositiveInt = Field(200, le=MAX_FAMILY_ORBITS, description="orbit budget per family [count]")
     newton_tol: PositiveFloat = Field(1e-9, description="corrector tolerance on the residual, scaled by 1 + T [-]")
-    max_newton_iter: PositiveInt = Field(8, description="corrector iterations per step [count]")
+    max_newton_iter: PositiveInt = Field(8, le=100, description="corrector iterations per step [count]")
     range: Optional[tuple[float, float]] = Field(
         None, description="[min, max] of the parameter for the orbits [interface unit]; default: continuation.range"
     )
@@ -139,7 +139,7 @@ class OrbitsSpec(Strict):
     cross_check: Literal["none", "shooting"] = Field(
         "none", description="'shooting': recompute a few orbits per family by shooting and report the period difference"
     )
-    cross_check_orbits: PositiveInt = Field(3, description="orbits per family recomputed by shooting [count]")
+    cross_check_orbits: PositiveInt = Field(3, le=1000, description="orbits per family recomputed by shooting [count]")
     cross_check_rtol: PositiveFloat = Field(
         1e-6, description="warn when |T_collocation - T_shooting| / T exceeds this [-]"
     )
@@ -159,7 +159,7 @@ class PlotSpec(Strict):
             "figures orbit_projections_<family>.png; default: the first two plotted states"
         ),
     )
-    max_orbits_drawn: PositiveInt = Field(30, description="orbits drawn per projection figure [count]")
+    max_orbits_drawn: PositiveInt = Field(30, le=10000, description="orbits drawn per projection figure [count]")
 
 
 @register_study

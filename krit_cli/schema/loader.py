@@ -19,6 +19,109 @@ from pydantic import ValidationError
 from .registry import get_study_class, study_kinds
 
 MAX_FILE_BYTES = 5_000_000
+MAX_YAML_NODES = 200_000  # values constructed per document, aliases counted once per use ("billion laughs")
+
+
+# ----------------------------------------------------------------------------- YAML 1.2 scalars
+#
+# PyYAML resolves plain scalars by the YAML 1.1 rules (-010 octal, 1:30 sexagesimal, yes/on
+# booleans, 1.0e6 a string). krit uses the YAML 1.2 core schema, as a JSON-Schema-aware
+# editor does, and refuses the plain scalars that the two versions read differently.
+
+_YAML11_ONLY = "tag:krit:yaml-1.1-only"
+_RE_12_INT = r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+"
+_RE_12_FLOAT = r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)"
+_RE_11_ONLY = (
+    r"yes|Yes|YES|no|No|NO|on|On|ON|off|Off|OFF"  # 1.1 booleans
+    r"|[-+]?0[0-9_]+"  # 1.1 octal (1.2: decimal)
+    r"|[-+]?0b[01_]+"  # 1.1 binary
+    r"|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?"  # 1.1 sexagesimal
+    r"|[-+]?0x[0-9a-fA-F_]*_[0-9a-fA-F_]*"  # 1.1 hex with underscores
+    r"|[-+]?(?:[0-9][0-9_]*)?_[0-9_]*(?:\.[0-9_]*)?(?:[eE][-+][0-9]+)?"  # 1.1 numbers with underscores
+    r"|[-+]?[0-9][0-9_]*\.[0-9_]*_[0-9_]*(?:[eE][-+][0-9]+)?"
+)
+
+
+class Yaml12Loader(yaml.SafeLoader):
+    """SafeLoader with the YAML 1.2 core schema for plain scalars (see above)."""
+
+
+def _yaml12_resolvers():
+    import re
+
+    keep = {"tag:yaml.org,2002:null", "tag:yaml.org,2002:merge"}
+    table: dict = {}
+    for first, entries in yaml.SafeLoader.yaml_implicit_resolvers.items():
+        table[first] = [(tag, rx) for tag, rx in entries if tag in keep]
+    Yaml12Loader.yaml_implicit_resolvers = table
+    rules = [
+        (_YAML11_ONLY, _RE_11_ONLY),
+        ("tag:yaml.org,2002:bool", r"true|True|TRUE|false|False|FALSE"),
+        ("tag:yaml.org,2002:int", _RE_12_INT),
+        ("tag:yaml.org,2002:float", _RE_12_FLOAT),
+    ]
+    firsts = list("-+0123456789.yYnNoOtTfF")
+    for tag, rx in rules:
+        Yaml12Loader.add_implicit_resolver(tag, re.compile(rf"^(?:{rx})$"), firsts)
+
+
+def _construct_int(loader, node):
+    return int(loader.construct_scalar(node), 0)
+
+
+def _construct_float(loader, node):
+    text = loader.construct_scalar(node).lower()
+    if text.endswith(".inf"):
+        return float("-inf") if text.startswith("-") else float("inf")
+    if text == ".nan":
+        return float("nan")
+    return float(text)
+
+
+def _construct_bool(loader, node):
+    return loader.construct_scalar(node).lower() == "true"
+
+
+_yaml12_resolvers()
+Yaml12Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+Yaml12Loader.add_constructor("tag:yaml.org,2002:float", _construct_float)
+Yaml12Loader.add_constructor("tag:yaml.org,2002:bool", _construct_bool)
+Yaml12Loader.add_constructor(_YAML11_ONLY, lambda loader, node: loader.construct_scalar(node))
+
+
+def yaml11_difference(text: str) -> str:
+    """Why the plain scalar ``text`` (a YAML-1.1-only form) is refused, with what to write."""
+    import re
+
+    t = text.replace("_", "")
+    if text.lower() in ("yes", "on", "no", "off"):
+        v11 = "true" if text.lower() in ("yes", "on") else "false"
+        return (f"'{text}' is read differently by YAML readers: YAML 1.1 reads it as {v11}, YAML 1.2 as the string "
+                f"'{text}'; write {v11} for the boolean, or quote it for a string")
+    if ":" in text:
+        sign = -1 if t.startswith("-") else 1
+        parts = t.lstrip("+-").split(":")
+        v = 0.0 if "." in parts[-1] else 0
+        for part in parts:
+            v = v * 60 + (float(part) if "." in part else int(part))
+        return (f"'{text}' is read differently by YAML readers: YAML 1.1 reads it as the sexagesimal number "
+                f"{sign * v}, YAML 1.2 as a string; quote it for a string or write the number")
+    body = t.lstrip("+-")
+    sign = "-" if t.startswith("-") else ""
+    if re.fullmatch(r"0[0-9]+", body):
+        try:
+            v11 = f"the octal number {sign}{int(body, 8)}"
+        except ValueError:
+            v11 = "an invalid octal number"
+        return (f"'{text}' is read differently by YAML readers: YAML 1.1 reads it as {v11}, YAML 1.2 as the "
+                f"decimal {sign}{int(body)}; write it without leading zeros (or 0o... for octal)")
+    try:
+        v = int(t, 0) if not any(c in t for c in ".eE") or t.lower().startswith(("0x", "-0x", "+0x")) else float(t)
+    except ValueError:
+        v = None
+    what = f"the number {v}" if v is not None else "a number"
+    return (f"'{text}' is read differently by YAML readers: YAML 1.1 reads it as {what}, YAML 1.2 as a string; "
+            f"write the number without '_' / '0b' (or quote it for a string)")
 
 
 class StudyError(Exception):
@@ -95,12 +198,12 @@ def parse_yaml(text: str, file: str) -> tuple[Any, SourceMap]:
     """Parse YAML ``text`` into plain data plus a :class:`SourceMap`. Raises StudyError."""
     source = SourceMap(file)
     try:
-        loader = yaml.SafeLoader(text)
+        loader = Yaml12Loader(text)
         try:
             node = loader.get_single_node()
             if node is None:
                 return None, source
-            data = _construct(loader, node, (), source, file)
+            data = _construct(loader, node, (), source, file, [0])
         finally:
             loader.dispose()
     except StudyError:
@@ -112,8 +215,20 @@ def parse_yaml(text: str, file: str) -> tuple[Any, SourceMap]:
     return data, source
 
 
-def _construct(loader, node, path, source: SourceMap, file: str):
-    source.marks[path] = _mark(node)
+def _scalar(loader, node, path, file: str):
+    if node.tag == _YAML11_ONLY:
+        line, col = _mark(node)
+        raise StudyError([f"{file}:{line}:{col}: {format_path(path)}: {yaml11_difference(node.value)}"])
+    return loader.construct_object(node)
+
+
+def _construct(loader, node, path, source: SourceMap, file: str, count: list):
+    count[0] += 1
+    if count[0] > MAX_YAML_NODES:
+        line, col = _mark(node)
+        raise StudyError([f"{file}:{line}:{col}: {format_path(path)}: the document expands to more than "
+                          f"{MAX_YAML_NODES} values (aliases nested too deep?)"])
+    source.marks.setdefault(path, _mark(node))
     if isinstance(node, yaml.MappingNode):
         loader.flatten_mapping(node)
         out = {}
@@ -121,18 +236,18 @@ def _construct(loader, node, path, source: SourceMap, file: str):
             if not isinstance(key_node, yaml.ScalarNode):
                 line, col = _mark(key_node)
                 raise StudyError([f"{file}:{line}:{col}: {format_path(path)}: a key must be a plain scalar"])
-            key = loader.construct_object(key_node)
+            key = _scalar(loader, key_node, path, file)
             if not isinstance(key, (str, int, float, bool)) or key is None:
                 key = str(key)
             if key in out:
                 line, col = _mark(key_node)
                 raise StudyError([f"{file}:{line}:{col}: {format_path(path + (key,))}: duplicate key '{key}'"])
             source.key_marks[path + (key,)] = _mark(key_node)
-            out[key] = _construct(loader, value_node, path + (key,), source, file)
+            out[key] = _construct(loader, value_node, path + (key,), source, file, count)
         return out
     if isinstance(node, yaml.SequenceNode):
-        return [_construct(loader, item, path + (i,), source, file) for i, item in enumerate(node.value)]
-    return loader.construct_object(node)
+        return [_construct(loader, item, path + (i,), source, file, count) for i, item in enumerate(node.value)]
+    return _scalar(loader, node, path, file)
 
 
 def read_study_text(path: Path) -> str:
@@ -166,10 +281,13 @@ def parse_override(option: str) -> tuple[tuple, Any, str]:
         raise StudyError([f"{label}: empty component in key '{key}'"])
     path = tuple(int(p) if p.isdigit() else p for p in parts)
     try:
-        parsed = yaml.safe_load(value) if value.strip() else None
-    except yaml.YAMLError as exc:
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise StudyError([f"{label}: value is not a YAML scalar or list: {problem}"]) from None
+        parsed = parse_yaml(value, label)[0] if value.strip() else None
+    except StudyError as exc:
+        text = exc.messages[0]
+        text = text[len(label):].lstrip(":0123456789 ") if text.startswith(label) else text
+        if "YAML syntax error" in text:
+            raise StudyError([f"{label}: value is not a YAML scalar or list: {text.split(': ', 1)[-1]}"]) from None
+        raise StudyError([f"{label}: {text.split(': ', 1)[-1] if text.startswith('(top level)') else text}"]) from None
     if isinstance(parsed, dict):
         raise StudyError([f"{label}: value must be a scalar or a list (set nested keys one by one)"])
     return path, parsed, label

@@ -14,7 +14,7 @@ from typing import Any, Literal, Optional
 import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_validator
 
-from .common import Loc, StudyBase, Strict, unknown_name
+from .common import MAX_STEPS, Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
 
 MAX_SAMPLES = 2_000_000  # output samples per case (memory guard: n_states x 8 bytes each)
@@ -59,7 +59,7 @@ class TimeSpec(Strict):
     t_start: float = Field(0.0, description="initial time [s]")
     t_end: float = Field(..., description="final time [s]; must exceed t_start")
     samples: Optional[int] = Field(
-        None, ge=2, description="output samples, t_start and t_end included [count]; default 1001"
+        None, ge=2, le=MAX_SAMPLES, description="output samples, t_start and t_end included [count]; default 1001"
     )
     dt_output: Optional[PositiveFloat] = Field(None, description="output interval [s] (t_end is always included)")
 
@@ -96,7 +96,7 @@ class IntegratorSpec(Strict):
     )
     rtol: PositiveFloat = Field(1e-8, description="relative error tolerance per step [-]")
     atol: PositiveFloat = Field(1e-10, description="absolute error tolerance per step [internal units of the states]")
-    max_steps: PositiveInt = Field(1_000_000, description="step budget per case [count]")
+    max_steps: PositiveInt = Field(1_000_000, le=MAX_STEPS, description="step budget per case [count]")
     bound: PositiveFloat = Field(
         1e8, description="a case diverged when any |state| exceeds this [internal units of the states]"
     )
