@@ -150,7 +150,7 @@ class OrbitsSpec(Strict):
 
 
 class PlotSpec(Strict):
-    states: Optional[list[str]] = Field(None, description="states plotted, one panel each (default: all)")
+    states: Optional[list[str]] = Field(None, min_length=1, description="states plotted, one panel each (default: all)")
     title: Optional[str] = Field(None, description="figure title (default: study name)")
     projections: Optional[list[tuple[str, str]]] = Field(
         None,

@@ -146,6 +146,12 @@ class SourceMap:
         for n in range(len(path), 0, -1):  # a value set by --set replaces everything below it
             if tuple(path[:n]) in self.overrides:
                 return self.overrides[tuple(path[:n])]
+        path = tuple(path)
+        if path not in self.marks and path not in self.key_marks:
+            # a key that only --set created (e.g. a misspelt block): blame that option, not line 1
+            for opath, label in self.overrides.items():
+                if path and opath[:len(path)] == path:
+                    return label
         for n in range(len(path), -1, -1):
             prefix = tuple(path[:n])
             if at_key and n == len(path) and prefix in self.key_marks:

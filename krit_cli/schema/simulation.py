@@ -105,7 +105,7 @@ class IntegratorSpec(Strict):
 
 class SimulationPlotSpec(Strict):
     states: Optional[list[str]] = Field(
-        None, description="states plotted against time, one panel each, all cases overlaid (default: all)"
+        None, min_length=1, description="states plotted against time, one panel each, all cases overlaid (default: all)"
     )
     phase: list[tuple[str, str]] = Field(
         default_factory=list, description="[x, y] state pairs, one phase-portrait panel each (phase.<format>)"

@@ -85,7 +85,7 @@ class SweepStudy(StudyBase):
         "[interface units: deg, deg/s for angles]; unlisted inputs take their defaults; "
         "parameters go in `parameters`",
     )
-    outputs: Optional[list[str]] = Field(None, description="outputs written and plotted (default: all)")
+    outputs: Optional[list[str]] = Field(None, min_length=1, description="outputs written and plotted (default: all)")
     derivatives: list[DerivativeSpec] = Field(default_factory=list)
     plot: SweepPlotSpec = Field(default_factory=SweepPlotSpec)
 

@@ -63,7 +63,7 @@ class TrimSettings(Strict):
 
 class TrimPlotSpec(Strict):
     quantities: Optional[list[str]] = Field(
-        None, description="states/parameters plotted against the varying demand, one panel each (default: the unknowns)"
+        None, min_length=1, description="states/parameters plotted against the varying demand, one panel each (default: the unknowns)"
     )
     title: Optional[str] = Field(None, description="figure title (default: study name)")
 
