@@ -1,8 +1,9 @@
 """krit command line: ``krit run | validate | schema | models``.
 
 Exit status: 0 success; 2 invalid input (reported before any work starts); 1 a numerical
-failure (everything computed is still written, the failure is stated in the report and
-on stderr).
+failure or a failure of the user's model (everything computed is still written, the failure
+is stated in the report and on stderr); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM
+(nothing new written, a previous output left as it was).
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import signal
 import sys
 import time
 from datetime import datetime, timezone
@@ -19,6 +21,7 @@ from typing import List, Optional
 import typer
 
 EXIT_OK, EXIT_FAILURE, EXIT_INVALID = 0, 1, 2
+EXIT_SIGINT, EXIT_SIGTERM = 130, 143  # 128 + signal number, as a shell reports a killed command
 
 app = typer.Typer(
     add_completion=False,
@@ -82,10 +85,11 @@ class _ProgressBar:
     def __enter__(self):
         if not self.quiet:
             from rich.console import Console
-            from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+            from rich.progress import (BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn,
+                                       TimeRemainingColumn)
 
             self.progress = Progress(
-                SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
+                SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), TimeRemainingColumn(),
                 console=Console(stderr=True), transient=True,
             )
             self.progress.__enter__()
@@ -111,6 +115,34 @@ def run(
 ) -> None:
     """Run a study and write CSV tables, a diagram and a manifest into the output directory."""
     t_start = time.perf_counter()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
+    try:
+        _run(study, out, set_, quiet, t_start)
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the lock and any staging folder are already cleaned up
+        terminated = isinstance(exc, _Terminated)
+        _err(f"krit: interrupted by {'SIGTERM' if terminated else 'SIGINT (Ctrl-C)'}; nothing new was written "
+             f"(a previous output folder is left as it was)")
+        raise typer.Exit(EXIT_SIGTERM if terminated else EXIT_SIGINT)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C so that every cleanup path runs."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _run(study, out, set_, quiet, t_start) -> None:
     _prefetch_plotting()
     with _ProgressBar(quiet) as bar:
         bar("loading and validating the study", 0, 1)

@@ -688,8 +688,10 @@ def basin_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: int,
               block: int = 4096) -> BasinMap:
     """Integrate every node of the n1 x n2 grid until it enters a neighbourhood (see module doc).
 
-    Nodes go to the parallel ensemble integrator in blocks of ``block`` (``progress(stage,
-    done, total)`` is called after each block)."""
+    Nodes go to the parallel ensemble integrator in blocks of at most ``block`` nodes, sized so
+    that a block takes about 0.25-0.5 s (``progress(stage, done, total)`` is called after each
+    block, and a Ctrl-C is honoured between blocks). The nodes are independent, so the block
+    sizes do not change the result."""
     ig = ig or IntegrationSettings()
     u, v, X0 = plane.grid(u_range, v_range, n1, n2)
     N = X0.shape[0]
@@ -701,8 +703,10 @@ def basin_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: int,
     x_end = np.empty_like(X0)
     steps = np.empty(N, dtype=np.int64)
     t0 = time.perf_counter()
-    for a in range(0, N, block):
-        b = min(N, a + block)
+    size, a = min(block, 64), 0
+    while a < N:
+        b = min(N, a + size)
+        t_block = time.perf_counter()
         ens = _it.integrate_ensemble(funcs, X0[a:b], p, float(t_max), method=ig.method, rtol=ig.rtol, atol=ig.atol,
                                      bound=ig.bound, max_steps=ig.max_steps, stop=stops)
         t_end[a:b] = ens.t
@@ -712,6 +716,9 @@ def basin_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: int,
         steps[a:b] = ens.n_steps
         if progress:
             progress("integrating the grid", b, N)
+        dt = time.perf_counter() - t_block
+        size = min(block, 2 * size) if dt < 0.25 else (max(8, size // 2) if dt > 0.5 else size)
+        a = b
     elapsed = time.perf_counter() - t0
     shape = (len(v), len(u))
     return BasinMap(u, v, lab.reshape(shape), t_end.reshape(shape), status.reshape(shape), x_end,

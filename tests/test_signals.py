@@ -1,0 +1,91 @@
+"""Ctrl-C and SIGTERM (issue 14, item 7): exit 130 / 143, no traceback, the lock and any
+staging folder removed, a previous output left as it was; basin grids are integrated in
+blocks of about 0.25-0.5 s, so an interrupt during the grid is honoured between blocks."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import ROOT, STUDIES
+
+PITCHFORK = STUDIES / "pitchfork.yaml"
+
+
+def _snapshot(folder):
+    return {p.name: p.read_bytes() for p in folder.iterdir()}
+
+
+@pytest.mark.parametrize("exc_name, code", [("KeyboardInterrupt", 130), ("_Terminated", 143)])
+def test_interrupt_in_runner_exit_code_and_cleanup(cli, tmp_path, monkeypatch, exc_name, code):
+    import krit_cli.cli as kc
+    import krit_cli.runners as runners
+
+    out = tmp_path / "o"
+    assert cli("run", PITCHFORK, "--out", out, "--quiet").exit_code == 0
+    before = _snapshot(out)
+    exc = KeyboardInterrupt if exc_name == "KeyboardInterrupt" else kc._Terminated
+    real = runners.get_runner
+
+    def interrupted_runner(kind):
+        def run(loaded, progress):
+            real(kind)(loaded, progress)
+            raise exc()
+
+        return run
+
+    monkeypatch.setattr(runners, "get_runner", interrupted_runner)
+    r = cli("run", PITCHFORK, "--out", out, "--quiet")
+    assert r.exit_code == code, (r.exit_code, r.stderr)
+    assert "interrupted by" in r.stderr and "Traceback" not in r.stderr
+    assert _snapshot(out) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]  # no .o.lock, .o.tmp-*
+
+
+def test_interrupt_while_writing_removes_stage(cli, tmp_path, monkeypatch):
+    import krit_cli.reports.continuation as rep
+
+    out = tmp_path / "o"
+    assert cli("run", PITCHFORK, "--out", out, "--quiet").exit_code == 0
+    before = _snapshot(out)
+
+    def ctrl_c(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rep, "_figure", ctrl_c)
+    r = cli("run", PITCHFORK, "--out", out, "--quiet")
+    assert r.exit_code == 130
+    assert _snapshot(out) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_signal_during_basin_grid(tmp_path, sig, code):
+    """A real process: the signal arrives while the 100 x 100 Lorenz basin grid runs."""
+    out = tmp_path / "o"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    cmd = [sys.executable, "-m", "krit_cli.cli", "run", str(STUDIES / "basin_lorenz.yaml"), "--out", str(out),
+           "--quiet"]
+    p = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    lock = tmp_path / ".o.lock"
+    t0 = time.time()
+    while not lock.exists() and p.poll() is None and time.time() - t0 < 300:
+        time.sleep(0.05)  # the lock is taken after validation, just before the computation
+    time.sleep(1.0)
+    assert p.poll() is None, "the study finished before the signal; choose a longer one"
+    t_sig = time.time()
+    p.send_signal(sig)
+    rc = p.wait(timeout=120)
+    latency = time.time() - t_sig
+    err = p.stderr.read()
+    p.stderr.close()
+    assert rc == code, (rc, err)
+    assert "Traceback" not in err and "interrupted by" in err
+    assert not out.exists() and sorted(x.name for x in tmp_path.iterdir()) == []
+    print(f"signal {sig.name}: exit {rc} after {latency:.2f} s")
+    assert latency < 30  # on an idle machine well under 1 s; the CI box is shared
