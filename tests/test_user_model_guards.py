@@ -189,3 +189,40 @@ def test_sys_exit_inside_rhs_does_not_end_krit(tmp_path):
     r = _krit("validate", study)
     _no_crash(r)
     assert r.returncode == 2 and "'rhs'" in r.stderr, r.stderr
+
+
+# --------------------------------------------------------------------------- non-finite diagnosis (item 13)
+
+NAN_LATE = HEAD + """\
+def rhs(x, p, out):
+    out[0] = p[0] - x[0] * x[0]
+    out[1] = -x[1]
+    if p[0] > 0.5:
+        out[0] = np.nan
+"""
+
+
+def test_nonfinite_model_values_end_a_branch_as_nonfinite(tmp_path):
+    study = _files(tmp_path, "import numpy as np\n" + NAN_LATE)
+    out = tmp_path / "out"
+    r = _krit("run", study, "--out", out, "--quiet")
+    _no_crash(r)
+    assert r.returncode == 1
+    assert "NONFINITE" in r.stderr and "STEP_TOO_SMALL" not in r.stderr, r.stderr
+
+
+def test_model_raising_part_way_ends_branch_nonfinite(tmp_path):
+    study = _files(tmp_path, RAISES_LATE)
+    r = _krit("run", study, "--out", tmp_path / "out", "--quiet")
+    assert r.returncode == 1 and "NONFINITE" in r.stderr and "STEP_TOO_SMALL" not in r.stderr, r.stderr
+
+
+def test_trim_at_absurd_altitude_is_reported_not_internal_error(tmp_path):
+    from conftest import STUDIES
+
+    out = tmp_path / "tr"
+    r = _krit("run", STUDIES / "fighter_trims.yaml", "--out", out, "--quiet", "--set", "demand.altitude=1e30")
+    _no_crash(r)
+    assert r.returncode == 1 and "internal error" not in r.stderr, r.stderr
+    assert "non-finite" in r.stderr
+    assert (out / "trims.csv").is_file()

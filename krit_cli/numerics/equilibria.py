@@ -163,6 +163,8 @@ def _corrector(rhs, jac, has_jac, u, v, n, k, x, p, w2, tol, max_it, A, fp, fm, 
         if it == max_it:
             break
         _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D)
+        if not np.all(np.isfinite(D)):  # NaN/inf in the Jacobian: not a singular matrix, a NONFINITE model
+            return 2, it
         for i in range(n):
             for j in range(N):
                 M[i, j] = D[i, j]
@@ -374,16 +376,21 @@ def continue_core(rhs, jac, has_jac, x0, p0, k, tangent0, st, pts, tans, eig, st
             good = dev <= ds
         if good:
             _DH(rhs, jac, has_jac, un, n, k, x, p, A, fp, fm, D)
-            okt, bpn = _tangent(D, v, w2, tn, M, piv)
-            good = okt and _dotw(tn, t, w2) >= COS_MAX_TURN
+            if not np.all(np.isfinite(D)):
+                code = 2
+                good = False
+            else:
+                okt, bpn = _tangent(D, v, w2, tn, M, piv)
+                good = okt and _dotw(tn, t, w2) >= COS_MAX_TURN
         if not good:
             fails += 1
-            last_nonfinite = code == 2
+            last_nonfinite = last_nonfinite or code == 2  # any non-finite attempt since the last accepted step
             ds *= 0.5
             if ds < ds_min:
                 status = 5 if last_nonfinite else 3
                 break
             continue
+        last_nonfinite = False
         # state bound
         if inf_norm(un[:n]) > bound:
             status = 0

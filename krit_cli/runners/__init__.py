@@ -28,6 +28,25 @@ class StudyResult:
     def ok(self) -> bool:
         return not self.failures
 
+def nonfinite_note(model, x, p) -> str:
+    """`` (NONFINITE: ...)`` when rhs or the Jacobian is NaN/inf at (x, p), else ``""``.
+
+    A Newton solve that stops on non-finite values reports the last finite residual (which
+    may be 0); this says why it stopped instead.
+    """
+    import numpy as np
+
+    try:
+        f = model.evaluate(x, p)
+        J = model.jacobian(x, p)
+    except Exception as exc:  # noqa: BLE001 - a built-in model raising: say so
+        return f" (NONFINITE: the model raised {type(exc).__name__}: {exc})"
+    bad = [what for what, a in (("rhs", f), ("Jacobian", J)) if not np.all(np.isfinite(a))]
+    if not np.all(np.isfinite(x)):
+        bad.insert(0, "state")
+    return f" (NONFINITE: the model's {' and '.join(bad)} has NaN/inf values there)" if bad else ""
+
+
 _RUNNERS: dict[str, Callable] = {}
 _discovered = False
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..models.base import interface_unit, to_interface, to_internal
 from ..numerics.results import Branch, ContinuationSettings, SpecialPoint
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, nonfinite_note, register_runner
 
 
 @dataclass
@@ -174,7 +174,8 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
         if not nr.converged:
             result.failures.append(
                 f"the start did not converge: Newton residual {nr.residual:.3g} after {nr.iterations} iterations "
-                f"at {c.parameter} = {study.start_parameter_value(model):g} (try another start.state)"
+                f"at {c.parameter} = {study.start_parameter_value(model):g}{nonfinite_note(model, nr.x, p)} "
+                f"(try another start.state)"
             )
         result.starts.append(info)
     if study.start.search is not None:

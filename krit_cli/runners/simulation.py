@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_interface, to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, nonfinite_note, register_runner
 
 NO_EQUILIBRIUM = "NO_EQUILIBRIUM"
 
@@ -87,7 +87,8 @@ def initial_state(case, model, p, newton_tol: float):
     nr = newton_equilibrium(model.funcs, guess, p, tol=newton_tol, max_iter=50)
     if not nr.converged:
         return None, nr.x, nr.residual, (f"no equilibrium found from the guess ({_state_text(model, guess)}): "
-                                         f"Newton residual {nr.residual:.3g} after {nr.iterations} iterations")
+                                         f"Newton residual {nr.residual:.3g} after {nr.iterations} iterations"
+                                         f"{nonfinite_note(model, nr.x, p)}")
     x0 = nr.x.copy()
     for key, value in (case.perturbation or {}).items():
         i = model.state_index(key)

@@ -101,17 +101,23 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
         r = trim_flight(model, free=free, fixed=fx, guess=guess, bounds=bounds, tol=t.tol, **kw)
         eig = np.full(model.n_states, np.nan + 0j)
         stab = -1
+        status, message = r.status.name, r.message
         if np.all(np.isfinite(r.x)) and np.all(np.isfinite(r.p)):
-            eig = np.linalg.eigvals(model.jacobian(r.x, r.p)).astype(complex)
-            stab = classify(eig) if np.all(np.isfinite(eig)) else -1
-        pt = TrimPoint(row, r.status.name, r.message, r.x, r.p, float(r.residual), list(r.at_bounds), eig, stab,
+            J = model.jacobian(r.x, r.p)
+            if np.all(np.isfinite(J)):
+                eig = np.linalg.eigvals(J).astype(complex)
+                stab = classify(eig) if np.all(np.isfinite(eig)) else -1
+            elif r.status.ok:  # a trim whose stability cannot be known is not a result (NONFINITE)
+                status = "NONFINITE"
+                message = "the model's Jacobian has non-finite entries (NaN/inf) at the trim point: stability unknown"
+        pt = TrimPoint(row, status, message, r.x, r.p, float(r.residual), list(r.at_bounds), eig, stab,
                        int(r.nfev))
         result.points.append(pt)
         if pt.ok:
             if t.chain:
                 guess = {**guess0, **{k: float(v) for k, v in r.unknowns.items()}}
         else:
-            result.failures.append(f"row {i + 1} ({_demand_text(row)}): {r.message}")
+            result.failures.append(f"row {i + 1} ({_demand_text(row)}): {pt.message}")
     progress("trimming", n_rows, n_rows)
     result.timings["trim"] = time.perf_counter() - t0
     return result
