@@ -22,7 +22,15 @@ import sys
 import tempfile
 from pathlib import Path
 
-PROBE_TIMEOUT_S = float(os.environ.get("KRIT_PROBE_TIMEOUT", "300"))
+def _timeout() -> float:
+    try:
+        value = float(os.environ.get("KRIT_PROBE_TIMEOUT", "300"))
+    except ValueError:
+        return 300.0
+    return value if value > 0 else 300.0
+
+
+PROBE_TIMEOUT_S = _timeout()
 _SENTINEL = 7.25e300  # a finite value no model returns by chance
 
 
