@@ -204,9 +204,43 @@ def _signal_name(rc: int) -> str:
         return f"signal {-rc}"
 
 
+def _verdict_path(file: str) -> Path | None:
+    """Where a clean probe of this exact file content is remembered (next to numba's cache)."""
+    import hashlib
+
+    import numba
+
+    from .. import __version__
+
+    try:
+        data = Path(file).read_bytes()
+    except OSError:
+        return None
+    key = hashlib.sha256(data + f"|{__version__}|{sys.version}|{numba.__version__}".encode()).hexdigest()[:20]
+    return Path(file).parent / "__pycache__" / f"{Path(file).stem}.krit-probe-{key}.ok"
+
+
 def probe_model_file(path) -> list[str]:
-    """Run the probe child on ``path``; the problems found (each starts with the file)."""
+    """Run the probe child on ``path``; the problems found (each starts with the file).
+
+    A clean verdict is remembered per file content (and krit / Python / numba version), so
+    an unchanged model is probed once, not on every run.
+    """
     file = str(Path(path).resolve())
+    verdict = _verdict_path(file)
+    if verdict is not None and verdict.is_file():
+        return []
+    problems = _probe_in_child(file)
+    if not problems and verdict is not None:
+        try:
+            verdict.parent.mkdir(exist_ok=True)
+            verdict.write_text("probed clean\n")
+        except OSError:
+            pass
+    return problems
+
+
+def _probe_in_child(file: str) -> list[str]:
     root = str(Path(__file__).resolve().parents[2])
     env = dict(os.environ)
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
