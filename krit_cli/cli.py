@@ -1,14 +1,17 @@
 """krit command line: ``krit run | validate | schema | models``.
 
 Exit status: 0 success; 2 invalid input (reported before any work starts); 1 a numerical
-failure (everything computed is still written, the failure is stated in the report and
-on stderr).
+failure or a failure of the user's model (everything computed is still written, the failure
+is stated in the report and on stderr); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM
+(nothing new written, a previous output left as it was).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import signal
 import sys
 import time
 from datetime import datetime, timezone
@@ -18,6 +21,7 @@ from typing import List, Optional
 import typer
 
 EXIT_OK, EXIT_FAILURE, EXIT_INVALID = 0, 1, 2
+EXIT_SIGINT, EXIT_SIGTERM = 130, 143  # 128 + signal number, as a shell reports a killed command
 
 app = typer.Typer(
     add_completion=False,
@@ -62,6 +66,14 @@ def _prefetch_plotting() -> None:
     threading.Thread(target=work, name="krit-prefetch-matplotlib", daemon=True).start()
 
 
+class _ModelFailure(Exception):
+    """The runner raised after the user's model raised (the report lines of the model failure)."""
+
+    def __init__(self, lines):
+        self.lines = list(lines)
+        super().__init__("; ".join(self.lines))
+
+
 class _ProgressBar:
     """A rich progress bar on stderr driven by the runner's progress callback."""
 
@@ -73,10 +85,11 @@ class _ProgressBar:
     def __enter__(self):
         if not self.quiet:
             from rich.console import Console
-            from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+            from rich.progress import (BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn,
+                                       TimeRemainingColumn)
 
             self.progress = Progress(
-                SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
+                SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), TimeRemainingColumn(),
                 console=Console(stderr=True), transient=True,
             )
             self.progress.__enter__()
@@ -102,33 +115,62 @@ def run(
 ) -> None:
     """Run a study and write CSV tables, a diagram and a manifest into the output directory."""
     t_start = time.perf_counter()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
+    try:
+        _run(study, out, set_, quiet, t_start)
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the lock and any staging folder are already cleaned up
+        terminated = isinstance(exc, _Terminated)
+        _err(f"krit: interrupted by {'SIGTERM' if terminated else 'SIGINT (Ctrl-C)'}; nothing new was written "
+             f"(a previous output folder is left as it was)")
+        raise typer.Exit(EXIT_SIGTERM if terminated else EXIT_SIGINT)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C so that every cleanup path runs."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _run(study, out, set_, quiet, t_start) -> None:
     _prefetch_plotting()
     with _ProgressBar(quiet) as bar:
         bar("loading and validating the study", 0, 1)
         loaded = _load(study, list(set_))
         t_loaded = time.perf_counter()
         from .reports import get_report
-        from .reports.atomic import OutputError, check_output_dir
+        from .reports.atomic import OutputError, check_output_dir, output_lock, recover_leftovers
         from .runners import get_runner
 
         s = loaded.study
         out_dir = out if out is not None else Path(s.output.dir if s.output.dir else Path("outputs") / s.name)
+        stack = contextlib.ExitStack()
         try:
             check_output_dir(out_dir)
+            stack.enter_context(output_lock(out_dir))  # held until the report is in place, on every path
+            for line in recover_leftovers(out_dir):
+                _err(f"note: {out_dir}: {line} (left by an interrupted run)")
+            check_output_dir(out_dir)
         except OutputError as exc:
+            stack.close()
             _err(f"error: {exc}")
+            _err("krit: nothing was run")
             raise typer.Exit(EXIT_INVALID)
         runner = get_runner(s.kind)
         report = get_report(s.kind)
-        try:
-            result, files, t_run = _compute_and_write(loaded, runner, report, out_dir, study, list(set_), bar,
-                                                      t_start, t_loaded)
-        except Exception as exc:  # a bug, not a numerical failure: the previous output is untouched
-            if os.environ.get("KRIT_DEBUG"):
-                raise
-            _err(f"krit: internal error: {type(exc).__name__}: {exc} (set KRIT_DEBUG=1 for the traceback); "
-                 f"nothing was written to {out_dir}")
-            raise typer.Exit(EXIT_FAILURE)
+        with stack:
+            result, files, t_run = _guarded_compute(loaded, runner, report, out_dir, study, list(set_), bar,
+                                                    t_start, t_loaded, s)
     elapsed = time.perf_counter() - t_start
     for w in result.warnings:
         _err(f"warning: {w}")
@@ -141,10 +183,38 @@ def run(
         _summary(result, out_dir, files, elapsed, t_run - t_loaded)
 
 
+def _guarded_compute(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded, s):
+    """:func:`_compute_and_write` with model failures and internal errors reported (exit 1)."""
+    try:
+        return _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded)
+    except _ModelFailure as exc:
+        for line in exc.lines:
+            _err(f"FAILED: {line}")
+        _err(f"krit: {s.name}: the user model failed and the run could not continue; nothing was written "
+             f"to {out_dir}")
+        raise typer.Exit(EXIT_FAILURE)
+    except Exception as exc:  # a bug, not a numerical failure: the previous output is untouched
+        if os.environ.get("KRIT_DEBUG"):
+            raise
+        _err(f"krit: internal error: {type(exc).__name__}: {exc} (set KRIT_DEBUG=1 for the traceback); "
+             f"nothing was written to {out_dir}")
+        raise typer.Exit(EXIT_FAILURE)
+
+
 def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded):
     from .reports.atomic import staged_directory
 
-    result = runner(loaded, bar)
+    from .models.user_guard import model_failures, reset_guards
+
+    reset_guards(loaded.model)
+    try:
+        result = runner(loaded, bar)
+    except Exception:
+        failed = model_failures(loaded.model)
+        if failed:  # the user's model raised and the runner could not recover: say so, not "internal error"
+            raise _ModelFailure(failed) from None
+        raise
+    result.failures.extend(model_failures(loaded.model))
     t_run = time.perf_counter()
     bar("writing the report", 0, 1)
     meta = {

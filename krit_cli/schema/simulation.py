@@ -14,7 +14,7 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_validator
 
-from .common import Loc, StudyBase, Strict, unknown_name
+from .common import MAX_STEPS, Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
 from .scheduling import PolygonScheduleSpec, polygon_errors, schedule_errors
 
@@ -60,7 +60,7 @@ class TimeSpec(Strict):
     t_start: float = Field(0.0, description="initial time [s]")
     t_end: float = Field(..., description="final time [s]; must exceed t_start")
     samples: Optional[int] = Field(
-        None, ge=2, description="output samples, t_start and t_end included [count]; default 1001"
+        None, ge=2, le=MAX_SAMPLES, description="output samples, t_start and t_end included [count]; default 1001"
     )
     dt_output: Optional[PositiveFloat] = Field(None, description="output interval [s] (t_end is always included)")
 
@@ -97,7 +97,7 @@ class IntegratorSpec(Strict):
     )
     rtol: PositiveFloat = Field(1e-8, description="relative error tolerance per step [-]")
     atol: PositiveFloat = Field(1e-10, description="absolute error tolerance per step [internal units of the states]")
-    max_steps: PositiveInt = Field(1_000_000, description="step budget per case [count]")
+    max_steps: PositiveInt = Field(1_000_000, le=MAX_STEPS, description="step budget per case [count]")
     bound: PositiveFloat = Field(
         1e8, description="a case diverged when any |state| exceeds this [internal units of the states]"
     )
@@ -106,7 +106,7 @@ class IntegratorSpec(Strict):
 
 class SimulationPlotSpec(Strict):
     states: Optional[list[str]] = Field(
-        None, description="states plotted against time, one panel each, all cases overlaid (default: all)"
+        None, min_length=1, description="states plotted against time, one panel each, all cases overlaid (default: all)"
     )
     phase: list[tuple[str, str]] = Field(
         default_factory=list, description="[x, y] state pairs, one phase-portrait panel each (phase.<format>)"

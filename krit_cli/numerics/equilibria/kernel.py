@@ -245,16 +245,21 @@ def continue_core(rhs, jac, has_jac, x0, p0, k, tangent0, st, pts, tans, eig, st
             good = np.sqrt(_dotw(b1, b1, w2)) <= ds
         if good:
             _DH(rhs, jac, has_jac, un, n, k, x, p, A, fp, fm, D)
-            okt, bpn = _tangent(D, v, w2, tn, M, piv)
-            good = okt and _dotw(tn, t, w2) >= COS_MAX_TURN
+            if not np.all(np.isfinite(D)):
+                code = 2
+                good = False
+            else:
+                okt, bpn = _tangent(D, v, w2, tn, M, piv)
+                good = okt and _dotw(tn, t, w2) >= COS_MAX_TURN
         if not good:
             fails += 1
-            last_nonfinite = code == 2
+            last_nonfinite = last_nonfinite or code == 2  # any non-finite attempt since the last accepted step
             ds *= 0.5
             if ds < ds_min:
                 status = 5 if last_nonfinite else 3
                 break
             continue
+        last_nonfinite = False
         # stop rules: state bound, window end (land on it), closure
         if inf_norm(un[:n]) > bound:
             status = 0

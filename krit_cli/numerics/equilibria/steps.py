@@ -89,6 +89,8 @@ def _corrector(rhs, jac, has_jac, u, v, n, k, x, p, w2, tol, max_it, A, fp, fm, 
         if it == max_it:
             break
         _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D)
+        if not np.all(np.isfinite(D)):  # NaN/inf in the Jacobian: not a singular matrix, a NONFINITE model
+            return 2, it
         for i in range(n):
             for j in range(N):
                 M[i, j] = D[i, j]
