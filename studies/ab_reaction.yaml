@@ -1,5 +1,6 @@
 # A->B reaction in a CSTR (Uppal, Ray & Poore 1974; AUTO demo 'ab'):
-# continuation in the Damkohler number p1 with p2 = 14, p3 = 2.
+# continuation in the Damkohler number p1 with p2 = 14, p3 = 2 (set here: the model's default
+# is the demo's p3 = 3, which has two Hopf points and no folds).
 # Expected: an S-shaped branch with two folds (LP) and Hopf points (H).
 kind: continuation
 name: ab_reaction

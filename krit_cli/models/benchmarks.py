@@ -10,7 +10,8 @@ Each is a classic whose special points are known exactly:
   gives 2c/omega: the sign, hence sub- or supercriticality, is the same), orbit radius sqrt(-mu/c), period 2 pi/(omega + d r^2).
 * ``lorenz``         pitchfork at r = 1; Hopf at r = sigma (sigma + b + 3)/(sigma - b - 1)
   (= 470/19 for sigma = 10, b = 8/3), subcritical.
-* ``ab_reaction``    the A->B reaction of Uppal, Ray & Poore (1974), used by AUTO's demo 'abc'.
+* ``ab_reaction``    the A->B reaction of Uppal, Ray & Poore (1974), AUTO-07p's demo 'ab'
+  (p3 = 3 by default as in that demo's STPNT; p2 = 14, the demo's first UZ point in p2).
 * ``brusselator``    x' = a - (b+1) x + x^2 y, y' = b x - x^2 y: Hopf at b = 1 + a^2, omega = a.
 * ``van_der_pol``    x'' - mu (1 - x^2) x' + x = 0.
 * ``poly_roots``     x' = x^3 - x, y' = y^2 - a^2 (+ x y coupling off): 6 roots for a > 0.
@@ -176,13 +177,13 @@ def ab_reaction() -> Model:
         name="ab_reaction",
         description=(
             "A->B reaction in a CSTR: u1' = -u1 + p1 (1-u1) exp(u2), "
-            "u2' = -u2 + p1 p2 (1-u1) exp(u2) - p3 u2 (Damkohler number p1)."
+            "u2' = -u2 + p1 p2 (1-u1) exp(u2) - p3 u2 (Damkohler number p1); AUTO-07p demo 'ab'."
         ),
         states=(Quantity("u1"), Quantity("u2")),
         parameters=(
             Quantity("p1", default=0.0, description="Damkohler number"),
             Quantity("p2", default=14.0, description="heat of reaction"),
-            Quantity("p3", default=2.0, description="heat transfer coefficient"),
+            Quantity("p3", default=3.0, description="heat transfer coefficient (3 as in AUTO's demo ab)"),
         ),
         rhs=_ab,
         jac=_ab_jac,
