@@ -71,7 +71,7 @@ class _ProgressBar:
         self.task = None
 
     def __enter__(self):
-        if not self.quiet:
+        if not self.quiet and _stderr_is_terminal():
             from rich.console import Console
             from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
@@ -95,12 +95,28 @@ class _ProgressBar:
 
 @app.command()
 def run(
-    study: Path = typer.Argument(..., help="study file (YAML)"),
+    studies: List[Path] = typer.Argument(..., help="study file(s) (YAML); several run in one process"),
     out: Optional[Path] = typer.Option(None, "--out", help="output directory (default: output.dir or outputs/<name>)"),
     set_: List[str] = typer.Option([], "--set", help="override a field: dotted.key=value (YAML scalar or list)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar, no summary"),
+    json_: bool = typer.Option(False, "--json", help="print one JSON summary line on stdout"),
+    grid: List[str] = typer.Option([], "--grid", help="run every combination: dotted.key=v1,v2,... (repeatable)"),
+    jobs: int = typer.Option(0, "--jobs", "-j", help="parallel local processes for several runs (0: one per core)"),
 ) -> None:
-    """Run a study and write CSV tables, a diagram and a manifest into the output directory."""
+    """Run a study and write CSV tables, a diagram and a manifest into the output directory.
+
+    Several study files and/or ``--grid`` options run every study and combination in this process
+    (or over ``--jobs`` local processes), each into its own folder, with one summary table runs.csv.
+    """
+    if len(studies) > 1 or grid:
+        from .batch import run_batch
+
+        raise typer.Exit(run_batch(studies, out, list(set_), list(grid), jobs, quiet, json_))
+    _run_one(studies[0], out, set_, quiet, json_)
+
+
+def _run_one(study: Path, out: Optional[Path], set_, quiet: bool, json_: bool = False) -> None:
+    """One study: load, validate, compute, write; raises typer.Exit with the exit status on failure."""
     t_start = time.perf_counter()
     _prefetch_plotting()
     with _ProgressBar(quiet) as bar:
@@ -132,6 +148,8 @@ def run(
     elapsed = time.perf_counter() - t_start
     for w in result.warnings:
         _err(f"warning: {w}")
+    if json_:
+        typer.echo(json.dumps(json_summary(result, out_dir, files, EXIT_FAILURE if result.failures else EXIT_OK)))
     if result.failures:
         for f in result.failures:
             _err(f"FAILED: {f}")
@@ -149,6 +167,7 @@ def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t
     bar("writing the report", 0, 1)
     meta = {
         "study_file": str(study),
+        "output_dir": str(Path(out_dir).resolve()),
         "command_line": sys.argv[:],
         "overrides": overrides,
         "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
@@ -233,6 +252,67 @@ def models(name: Optional[str] = typer.Argument(None, help="a built-in model (de
                           escape(q.description))
         con.print(table)
     con.print(f"analytic Jacobian: {'yes' if m.has_jac else 'no (central differences)'}", markup=False)
+
+
+# ---------------------------------------------------------------------------- --version, --json (issue 15, item 10)
+
+
+def _stderr_is_terminal() -> bool:
+    """True when stderr is an interactive terminal (the progress bar is drawn only there)."""
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def _version_callback(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"krit {__version__}")
+        raise typer.Exit(EXIT_OK)
+
+
+@app.callback()
+def _app_options(
+    version: bool = typer.Option(False, "--version", is_eager=True, callback=_version_callback,
+                                 help="print krit's version and exit"),
+) -> None:
+    """krit: continuation and bifurcation analysis of dynamical systems from YAML studies."""
+
+
+def json_summary(result, out_dir, files, exit_code: int) -> dict:
+    """The one-line machine-readable summary of a run (``krit run --json``), read from its manifest:
+    status, exit status, counts, special points, output directory and files (absolute)."""
+    out_dir = Path(out_dir).resolve()
+    try:
+        man = json.loads((out_dir / "manifest.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        man = {}
+    counts = {}
+    for key, value in man.items():
+        if isinstance(value, list) and key not in ("failures", "warnings", "files", "command_line", "overrides",
+                                                   "inputs"):
+            counts[key] = len(value)
+    if isinstance(man.get("branches"), list):
+        counts["points"] = sum(int(b.get("points", 0)) for b in man["branches"])
+    orbits = man.get("orbits") or {}
+    if isinstance(orbits.get("families"), list):
+        counts["orbit_families"] = len(orbits["families"])
+        counts["orbits"] = sum(int(f.get("orbits", 0)) for f in orbits["families"])
+    return {
+        "study": result.study.name,
+        "kind": result.study.kind,
+        "status": "failed" if result.failures else "ok",
+        "exit_code": exit_code,
+        "summary": result.summary(),
+        "counts": counts,
+        "special_points": man.get("special_points", {}),
+        "failures": list(result.failures),
+        "warnings": list(result.warnings),
+        "output_dir": str(out_dir),
+        "files": [str(out_dir / f) for f in files],
+    }
 
 
 def main() -> None:  # pragma: no cover - console entry alternative

@@ -5,10 +5,9 @@ from __future__ import annotations
 import csv
 import io
 import json
-import platform
 import time
+from pathlib import Path
 
-import numpy as np
 
 from ..models.base import to_interface
 from .atomic import write_bytes_atomic, write_text_atomic
@@ -26,14 +25,18 @@ def csv_text(header, rows) -> str:
 def manifest(result, model, p, meta: dict, files: list[str], **sections) -> dict:
     """The manifest of any study kind: inputs after overrides, model and parameter values
     (interface units), status, timings, versions; ``sections`` are the kind's own entries."""
-    import numba
-
     from .. import __version__
+    from .provenance import input_files, krit_source, package_versions
 
+    study_file = meta.get("study_file")
     return {
         "krit_version": __version__,
+        "krit": krit_source(),
         "kind": result.study.kind,
-        "study_file": meta.get("study_file"),
+        "study_file": str(Path(study_file).resolve()) if study_file else None,
+        "working_directory": str(Path.cwd()),
+        "output_dir": meta.get("output_dir"),
+        "inputs": input_files(study_file, model),
         "command_line": meta.get("command_line"),
         "overrides": meta.get("overrides", []),
         "study": result.study.model_dump(mode="json"),
@@ -49,7 +52,7 @@ def manifest(result, model, p, meta: dict, files: list[str], **sections) -> dict
         "warnings": list(result.warnings),
         **sections,
         "timings_s": {**meta.get("timings", {}), **{k: round(v, 6) for k, v in result.timings.items()}},
-        "versions": {"python": platform.python_version(), "numpy": np.__version__, "numba": numba.__version__},
+        "versions": package_versions(),
         "files": files,
         "created_utc": meta.get("created_utc"),
     }

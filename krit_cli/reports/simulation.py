@@ -45,13 +45,13 @@ def summary_table(result):
     labels = [q.label() for q in model.states]
     header = ["case", "origin", "status", "message", "t_final [s]"] + [f"{s} final" for s in labels]
     header += [f"{s} initial" for s in labels]
-    header += ["samples", "steps", "rejected_steps", "rhs_calls", "jacobians", "elapsed [s]"]
+    header += ["samples", "steps", "rejected_steps", "rhs_calls", "jacobians"]  # elapsed time: manifest.json
     rows = []
     for c in result.cases:
         row = [c.label, c.origin, c.status, c.message, _num(c.t_final)]
         row += [_num(v) for v in _interface(model, c.x_final)]
         row += [_num(v) for v in _interface(model, c.x0)]
-        row += [len(c.t), c.n_steps, c.n_rejected, c.n_rhs, c.n_jac, f"{c.elapsed:.6g}"]
+        row += [len(c.t), c.n_steps, c.n_rejected, c.n_rhs, c.n_jac]
         rows.append(row)
     return header, rows
 

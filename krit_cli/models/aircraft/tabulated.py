@@ -499,6 +499,17 @@ def _table_arrays(name, spec, root: Path):
     return bps, vals * _num(spec.scale)
 
 
+def table_files(desc: AircraftDescription, root: Path) -> list[str]:
+    """Absolute paths of every file the tables of ``desc`` are read from (for the manifest's hashes)."""
+    out = []
+    for spec in desc.tables.values():
+        names = [spec.file] if spec.file is not None else []
+        names += list(spec.breakpoint_files or [])
+        names += [s.file for s in (spec.stack or [])]
+        out += [str((root / n).resolve()) for n in names]
+    return list(dict.fromkeys(out))
+
+
 def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="tabulated",
                 rhs_mode: str | None = None) -> Model:
     """Pack ``desc`` (tables read from ``data_dir``) into a Model (see module docstring).
@@ -651,7 +662,7 @@ def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="
         jac=None,
         source=source,
         references=tuple(desc.references),
-        extras={"tabulated": data, "control_limits": limits},
+        extras={"tabulated": data, "control_limits": limits, "input_files": table_files(desc, root)},
     )
 
 
