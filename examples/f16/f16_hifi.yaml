@@ -2,8 +2,8 @@
 # build-up of the University of Minnesota nonlinear F-16 simulation (Russell 2003, nlplant.c), written as a
 # tabulated krit model. Engine, mass and geometry as in Stevens & Lewis.
 #
-# The .dat tables are NOT in this repository: data_dir points at a copy of the reference folder
-# f16-nasa-tp1538-hifi (relative to this file); the engine tables are read from ../f16-stevens-lewis/engine.
+# The .dat tables ship with this example in data/f16-nasa-tp1538-hifi (NASA TP-1538, see data/README.md;
+# data_dir is relative to this file); the engine tables are read from ../f16-stevens-lewis/engine.
 # Modelling choices (see docs/tabulated-models.md): the leading-edge flap follows its static schedule
 # lef = 1.38 alpha - 9.05 qbar/ps + 1.45 deg (qbar/ps = 0.7 M^2), limited to 0..25 deg; the LEF tables
 # (ALPHA2 grid, -20..45 deg) are evaluated at alpha clipped to that range; dail = ail/21.5, drud = rud/30;
@@ -14,7 +14,7 @@ references:
   - "Nguyen et al., NASA TP-1538, 1979"
   - "R. S. Russell, Non-linear F-16 Simulation using Simulink and Matlab, University of Minnesota, 2003"
 units: english
-data_dir: ../../../shared/reference/f16-nasa-tp1538-hifi
+data_dir: data/f16-nasa-tp1538-hifi
 atmosphere: stevens_lewis
 g: 32.17
 geometry: {S: 300.0, b: 30.0, cbar: 11.32}

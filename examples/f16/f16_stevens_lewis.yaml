@@ -1,8 +1,8 @@
 # F-16 low-fidelity model of Stevens & Lewis (Aircraft Control and Simulation, 2nd ed., 1992),
 # tables as reduced by Morelli and published by NASA in DAVE-ML (F16_aero.dml). alpha -10..45 deg.
 #
-# The tables are NOT in this repository. data_dir points at a copy of the reference folder
-# f16-stevens-lewis (tables-daveml/, engine/); it is relative to this file, and
+# The tables ship with this example in data/f16-stevens-lewis (tables-daveml/, engine/; sources and
+# licences in data/README.md); data_dir is relative to this file, and
 # `load_tabulated_model(path, data_dir=...)` overrides it.
 name: f16_stevens_lewis
 description: F-16 of Stevens & Lewis (Morelli/DAVE-ML tables), 6-DOF, engine at commanded power (no lag).
@@ -10,7 +10,7 @@ references:
   - "Stevens & Lewis, Aircraft Control and Simulation, 2nd ed., Wiley 1992, sec. 3.4-3.6 and App. A"
   - "Garza & Morelli, NASA TM-2003-212145; NASA DAVE-ML F16_aero.dml"
 units: english            # ft, slug, lbf, s
-data_dir: ../../../shared/reference/f16-stevens-lewis
+data_dir: data/f16-stevens-lewis
 atmosphere: stevens_lewis # the book's ADC routine
 g: 32.17
 geometry: {S: 300.0, b: 30.0, cbar: 11.32}

@@ -89,10 +89,17 @@ def _num(v):
     return number_expression(v) if isinstance(v, str) else float(v)
 
 
+def _expression_or_number(v):
+    """A string value is read as a short arithmetic expression (``1/1.57e-3``), see number_expression."""
+    return number_expression(v) if isinstance(v, str) else v
+
+
 class Geometry(Strict):
     S: float = Field(..., gt=0, description="wing reference area")
     b: float = Field(..., gt=0, description="wing span")
     cbar: float = Field(..., gt=0, description="mean aerodynamic chord")
+
+    _expr = field_validator("*", mode="before")(_expression_or_number)
 
 
 class MassProperties(Strict):
@@ -104,6 +111,8 @@ class MassProperties(Strict):
     hx: float = Field(0.0, description="engine angular momentum along body x")
     xcg: float = Field(..., description="centre-of-gravity position, fraction of cbar (a model parameter; default)")
     xcgr: float = Field(..., description="moment reference position of the tables, fraction of cbar")
+
+    _expr = field_validator("*", mode="before")(_expression_or_number)
 
     @model_validator(mode="after")
     def _inertia(self):
