@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..models.aircraft.derived import flight_outputs, output_units
 from ..models.base import to_interface
 from ..numerics.core.results import SpecialKind, Stability
 from . import register_report
@@ -80,6 +81,10 @@ def branches_table(result):
     pq = model.parameters[result.param_index]
     n = model.n_states
     header = ["branch", "point", "origin", "status", pq.label()] + [q.label() for q in model.states]
+    # aircraft models: flight-path angle, load factors, thrust, power (those not already a column)
+    labels = [f"{name} [{unit}]" for name, unit in output_units(model)]
+    derived = [j for j, h in enumerate(labels) if h not in header]
+    header += [labels[j] for j in derived]
     header += ["stability"] + _eig_header(n)
     limits = model.limits if result.limit_margins else ()
     header += [f"margin_{q.name} [{q.display_unit}]" for q in limits] + (["at_limit"] if limits else [])
@@ -90,6 +95,11 @@ def branches_table(result):
             pt = b.points[i]
             row = [b.id, i, b.origin, b.status.name, _num(to_interface(pt[n], pq.unit))]
             row += [_num(v) for v in _states_interface(model, pt[:n])]
+            if derived:
+                pp = result.p.copy()
+                pp[result.param_index] = pt[n]
+                fo = flight_outputs(model, pt[:n], pp)
+                row += [_num(fo[j]) for j in derived]
             row += [stability_label(b.stability[i])]
             row += _eig_cells(b.eigenvalues[i], n)
             if limits:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..models.aircraft.derived import flight_outputs, output_units
 from ..models.base import to_interface
 from ..numerics.core.results import Stability
 from . import register_report
@@ -65,14 +66,23 @@ def trims_table(result):
             if any(pt.demand[k] is not None for pt in result.points)]
     names = _reported_names(result)
     n = model.n_states
-    header = ["point"] + [_demand_label(model, k) for k in keys] + ["status", "residual", "at_bounds"]
-    header += [_label(model, k) for k in names] + ["stability"]
+    value_labels = [_label(model, k) for k in names]
+    derived = [j for j, (name, unit) in enumerate(output_units(model)) if f"{name} [{unit}]" not in value_labels]
+    value_labels += [f"{name} [{unit}]" for j, (name, unit) in enumerate(output_units(model)) if j in derived]
+    # a demanded quantity that is also a column of the solution (alpha) is written once as the
+    # solution and once as "demand alpha [deg]": no two columns share a name
+    demand_labels = [_demand_label(model, k) for k in keys]
+    demand_labels = [f"demand {h}" if h in value_labels else h for h in demand_labels]
+    header = ["point"] + demand_labels + ["status", "residual", "at_bounds"]
+    header += value_labels + ["stability"]
     header += [h for i in range(1, n + 1) for h in (f"Re(lambda{i})", f"Im(lambda{i})")] + ["message"]
     rows = []
     for i, pt in enumerate(result.points):
         row = [i + 1] + ["" if pt.demand[k] is None else _num(pt.demand[k]) for k in keys]
         row += [pt.status, _num(pt.residual), ";".join(pt.at_bounds)]
         row += [_num(interface_value(model, k, pt)) for k in names]
+        fo = flight_outputs(model, pt.x, pt.p)
+        row += [_num(fo[j]) for j in derived]
         row += [_stability(pt.stability)]
         row += [c for e in pt.eigenvalues for c in (_num(e.real), _num(e.imag))]
         row += [pt.message]
