@@ -1,7 +1,8 @@
 """Runner of ``trim`` studies: one :func:`krit_cli.models.aircraft.trim.trim_flight` per demand row.
 
 Each row is solved from the study's guess, or (``trim.chain``) from the previous row's trim
-when that converged, so a table of speeds follows one trim branch. A row with no trim keeps its
+when that converged, so a table of speeds follows one trim branch; a chained row that finds no
+trim is solved again from the study's guess before it is given up. A row with no trim keeps its
 least-squares result and status, and is listed in ``failures``. The local stability of every
 trim comes from the eigenvalues of df/dx there. No file I/O.
 """
@@ -99,6 +100,11 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
         )
         fx = {k: v for k, v in fixed.items() if not (k == "altitude" and kw["altitude"] is not None)}
         r = trim_flight(model, free=free, fixed=fx, guess=guess, bounds=bounds, tol=t.tol, **kw)
+        if not r.ok and guess != guess0:  # a chain that sticks: retry from the study's guess
+            r0 = trim_flight(model, free=free, fixed=fx, guess=guess0, bounds=bounds, tol=t.tol, **kw)
+            if r0.ok or r0.residual < r.residual:
+                r0.message += " (from the study's guess: the previous row's trim did not lead to one)"
+                r = r0
         eig = np.full(model.n_states, np.nan + 0j)
         stab = -1
         if np.all(np.isfinite(r.x)) and np.all(np.isfinite(r.p)):

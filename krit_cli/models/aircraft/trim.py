@@ -275,6 +275,29 @@ def _result(rhs, prob, z, r, status, msg, nfev):
 DEFAULT_NAMES = {"alpha": "alpha", "beta": "beta", "p": "p", "q": "q", "r": "r", "V": "V",
                  "theta": "theta", "phi": "phi", "altitude": "altitude"}
 
+#: default bounds [rad] of the angle unknowns: theta and beta in their physical range [-90, 90] deg;
+#: alpha and phi are periodic, bounded to two turns so that a solve can cross +-180 deg, and the
+#: result is wrapped into (-180, 180] deg (WRAPPED). A study's bounds replace these.
+ANGLE_BOUNDS = {"theta": (-0.5 * math.pi, 0.5 * math.pi), "beta": (-0.5 * math.pi, 0.5 * math.pi),
+                "alpha": (-2.0 * math.pi, 2.0 * math.pi), "phi": (-2.0 * math.pi, 2.0 * math.pi)}
+WRAPPED = ("alpha", "phi")
+
+
+def wrap_angle(v: float) -> float:
+    """v [rad] wrapped into (-pi, pi]."""
+    w = math.remainder(v, 2.0 * math.pi)
+    return math.pi if w == -math.pi else w
+
+
+def _wrap_result(r: TrimResult, model, nm) -> TrimResult:
+    """The periodic angles of a trim wrapped into (-pi, pi] (the same attitude)."""
+    for key in WRAPPED:
+        i = model.state_index(nm[key])
+        r.x[i] = wrap_angle(float(r.x[i]))
+        if nm[key] in r.unknowns:
+            r.unknowns[nm[key]] = float(r.x[i])
+    return r
+
 
 def trim_flight(model, *, speed=None, alpha=None, altitude=None, gamma=0.0, turn_rate=0.0,
                 free=None, fixed=None, guess=None, bounds=None, names=None, tol=1e-10) -> TrimResult:
@@ -328,7 +351,8 @@ def trim_flight(model, *, speed=None, alpha=None, altitude=None, gamma=0.0, turn
         else:
             fp.append(model.param_index(key))
     fnames = [model.state_names[i] for i in fx] + [model.param_names[i] for i in fp]
-    limits = dict(getattr(model, "extras", {}).get("control_limits", {}))
+    limits = {nm[k]: b for k, b in ANGLE_BOUNDS.items() if nm[k] in model.state_names}
+    limits.update(getattr(model, "extras", {}).get("control_limits", {}))
     limits.update(bounds or {})
     lo = np.array([limits.get(k, (-np.inf, np.inf))[0] for k in fnames], dtype=float)
     hi = np.array([limits.get(k, (-np.inf, np.inf))[1] for k in fnames], dtype=float)
@@ -337,10 +361,14 @@ def trim_flight(model, *, speed=None, alpha=None, altitude=None, gamma=0.0, turn
         if key not in fnames:
             raise ValueError(f"guess for {key}, which is not an unknown ({', '.join(fnames)})")
         z0[fnames.index(key)] = val
+    for key in ("alpha", "beta", "theta", "phi"):  # a guess of -544 deg means -184 deg
+        if nm[key] in fnames:
+            j = fnames.index(nm[key])
+            z0[j] = wrap_angle(float(z0[j]))
     skip = {si(nm["theta"]), si(nm["phi"])}
     rows = [i for i in range(model.n_states) if i not in skip]
     flags = KIN_RATES | (KIN_GAMMA if gamma is not None else 0)
     kin = [flags, si(nm["alpha"]), si(nm["beta"]), si(nm["p"]), si(nm["q"]), si(nm["r"]), si(nm["theta"]),
            si(nm["phi"])]
     prob = TrimProblem(x0, p0, fx, fp, rows, lo, hi, kin, [gamma or 0.0, turn_rate], tuple(fnames))
-    return solve_trim(model.rhs, prob, z0, tol=tol)
+    return _wrap_result(solve_trim(model.rhs, prob, z0, tol=tol), model, nm)
