@@ -289,7 +289,9 @@ def build_orbit_settings(study, model):
         newton_tol=o.newton_tol, max_newton_iter=o.max_newton_iter,
         param_min=float(to_internal(lo, unit)), param_max=float(to_internal(hi, unit)),
         period_max=o.period_max, detect_lpc=o.detect.lpc, detect_pd=o.detect.pd, detect_ns=o.detect.ns,
-        detect_bpc=o.detect.bpc,
+        detect_bpc=o.detect.bpc, floquet_tol=o.floquet_tol, adapt_every=o.adapt_every, step_growth=o.step_growth,
+        fast_iter=o.fast_iter, amplitude_min=o.amplitude_min, locate_tol=o.locate_tol,
+        locate_max_iter=o.locate_max_iter, homoclinic_window=o.homoclinic_window, param_weight=o.param_weight,
     )
 
 

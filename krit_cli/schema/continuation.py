@@ -131,6 +131,25 @@ class OrbitsSpec(Strict):
     period_max: PositiveFloat = Field(
         1e3, description="stop ('homoclinic approach') when the period exceeds this [time unit of the model]"
     )
+    floquet_tol: float = Field(
+        1e-2, gt=0, le=1,
+        description=("largest |mu_trivial - 1| of an orbit whose multipliers are trusted [-]: above it the "
+                     "multiplier-based labels (PD, NS) are not set and the orbit's stability is marked unreliable; "
+                     "LPC and BPC detection do not use the multipliers and stay on"),
+    )
+    adapt_every: int = Field(3, ge=0, le=100000,
+                             description="redistribute the mesh every k accepted orbits (AUTO's IAD; 0: fixed mesh) [count]")
+    step_growth: float = Field(1.3, gt=1.0, le=4.0,
+                               description="step growth factor after a fast corrector (at most fast_iter iterations) [-]")
+    fast_iter: PositiveInt = Field(3, description="a corrector with at most this many iterations grows the step [count]")
+    amplitude_min: PositiveFloat = Field(
+        1e-7, description="stop ('shrank to an equilibrium') when max - min of the orbit falls below this [internal state units]")
+    locate_tol: PositiveFloat = Field(
+        1e-7, description="tolerance of special-point location, relative, on the arclength position (AUTO's EPSS) [-]")
+    locate_max_iter: PositiveInt = Field(40, description="iterations of special-point location [count]")
+    homoclinic_window: PositiveInt = Field(
+        10, description="orbits over which the period must grow at a fixed parameter to stop as a homoclinic approach [count]")
+    param_weight: PositiveFloat = Field(1.0, description="weight of the parameter in the arclength norm [-]")
     detect: OrbitDetectSpec = Field(default_factory=OrbitDetectSpec)
     switch_at_pd: bool = Field(False, description="follow the period-doubled family at every PD point (one level)")
     pd_amplitude: PositiveFloat = Field(
