@@ -15,8 +15,9 @@ from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
 
-REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM)
-KIND_PREFIX = {SpecialKind.LP: "LP", SpecialKind.BP: "BP", SpecialKind.HB: "H", SpecialKind.LIM: "LIM"}
+REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM, SpecialKind.UZ)
+KIND_PREFIX = {SpecialKind.LP: "LP", SpecialKind.BP: "BP", SpecialKind.HB: "H", SpecialKind.LIM: "LIM",
+               SpecialKind.UZ: "UZ"}
 
 
 SEARCH_STATS = ("cells", "cells_total", "cells_excluded", "newton_starts", "newton_converged", "newton_failed",

@@ -46,7 +46,8 @@ def render(fig, formats, dpi: int) -> dict[str, bytes]:
 
 
 MARKERS = {SpecialKind.LP: ("s", "LP", "fold (LP)"), SpecialKind.BP: ("^", "BP", "branch point (BP)"),
-           SpecialKind.HB: ("o", "H", "Hopf (H)"), SpecialKind.LIM: ("D", "LIM", "surface at a limit (LIM)")}
+           SpecialKind.HB: ("o", "H", "Hopf (H)"), SpecialKind.LIM: ("D", "LIM", "surface at a limit (LIM)"),
+           SpecialKind.UZ: ("X", "UZ", "user point (UZ)")}
 
 
 def stability_runs(stability: np.ndarray) -> list[tuple[int, int, int]]:

@@ -72,7 +72,7 @@ class ContinuationResult(StudyResult):
 
         counts = {}
         for sp in self.special_points:
-            if sp.kind in (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM):
+            if sp.kind in (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM, SpecialKind.UZ):
                 counts[sp.kind.name] = counts.get(sp.kind.name, 0) + 1
         sp_text = ", ".join(f"{v} {k}" for k, v in counts.items()) or "no special points"
         n_pts = sum(b.n_points for b in self.branches)
@@ -230,6 +230,8 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
                     f"branch {b.id}: {sp.kind.name} near {c.parameter} = {to_interface(sp.param, q.unit):.6g} "
                     "was detected but not located to tolerance"
                 )
+    if c.report_at:
+        add_user_points(result, c)
     if study.detect.limits and model.limit_margins is not None and model.limits:
         progress("locating surface limits", 0, 1)
         t2 = time.perf_counter()
@@ -241,6 +243,52 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
         else:  # the orbit files are still written (empty), the failure above explains why
             result.orbit_settings = build_orbit_settings(study, model)
     return result
+
+
+def add_user_points(result: ContinuationResult, c) -> None:
+    """UZ special points at ``continuation.report_at`` (numerics.equilibria.user_points), located on
+    every branch after the continuation; with ``stop_at_report`` each branch ends at its first one."""
+    from ..numerics.core.results import SpecialKind
+    from ..numerics.core.stability import classify
+    from ..numerics.equilibria.user_points import locate_user_points
+
+    model, k = result.model, result.param_index
+    unit = model.parameters[k].unit
+    values = [float(to_internal(v, unit)) for v in c.report_at.get(c.parameter, [])]
+    for b in result.branches:
+        if b.n_points < 2:
+            continue
+        ups = locate_user_points(model.evaluate, model.jacobian, b.points, k, result.p, values, tol=c.newton_tol)
+        if c.stop_at_report and ups:
+            ups = ups[:1]
+            _truncate_branch(b, ups[0].index + 1)
+        for u in ups:
+            pp = result.p.copy()
+            pp[k] = u.value
+            eig = np.linalg.eigvals(model.jacobian(u.x, pp)).astype(complex)
+            b.special.append(SpecialPoint(SpecialKind.UZ, b.id, u.index, u.x, u.value, u.residual, 0.0, u.located,
+                                          eig))
+            if not u.located:
+                result.warnings.append(f"branch {b.id}: user point {c.parameter} = "
+                                       f"{to_interface(u.value, unit):.6g} was not located to tolerance")
+            if c.stop_at_report:
+                row = np.append(u.x, u.value)
+                b.points = np.vstack([b.points, row])
+                b.eigenvalues = np.vstack([b.eigenvalues, eig[None, :]])
+                b.stability = np.append(b.stability, classify(eig) if np.all(np.isfinite(eig)) else -1)
+                b.message = f"stopped at the user point {c.parameter} = {to_interface(u.value, unit):.8g}"
+        b.special.sort(key=lambda s: (s.index, s.param))
+
+
+def _truncate_branch(b, m: int) -> None:
+    """Keep the first ``m`` points of branch ``b`` (and the special points found before them)."""
+    b.points = b.points[:m]
+    b.eigenvalues = b.eigenvalues[:m]
+    b.stability = b.stability[:m]
+    for name in ("tangents", "test_values"):
+        if isinstance(getattr(b, name, None), np.ndarray):
+            setattr(b, name, getattr(b, name)[:m])
+    b.special = [sp for sp in b.special if sp.index < m - 1 or (sp.index == m - 1 and sp.kind.name != "END")]
 
 
 def add_limit_points(result: ContinuationResult) -> None:

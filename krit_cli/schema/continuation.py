@@ -40,6 +40,12 @@ class ContinuationBlock(Strict):
     max_newton_iter: PositiveInt = Field(7, description="corrector iterations per step [count]")
     param_weight: PositiveFloat = Field(1.0, description="weight of the parameter in the arclength norm [-]")
     state_bound: PositiveFloat = Field(1e6, description="stop when any |state| exceeds this [internal units]")
+    report_at: dict[str, list[float]] = Field(
+        default_factory=dict,
+        description=("user points (AUTO's UZR): {<continuation parameter>: [values]}; the equilibrium of every branch "
+                     "at exactly those values is written to special_points.csv as UZ [interface unit of the parameter]"),
+    )
+    stop_at_report: bool = Field(False, description="end each branch at its first user point (AUTO's negative UZR)")
 
 
 class DetectSpec(Strict):
@@ -219,6 +225,11 @@ class ContinuationStudy(StudyBase):
         lo, hi = c.range
         if not lo < hi:
             errors.append((("continuation", "range"), f"expected [min, max] with min < max, found [{lo:g}, {hi:g}]"))
+        for key in c.report_at:
+            if key != c.parameter:
+                errors.append((("continuation", "report_at", key),
+                               f"user points are values of the continuation parameter '{c.parameter}', found '{key}'",
+                               "key"))
         if not c.ds_min <= c.ds <= c.ds_max:
             errors.append(
                 (("continuation", "ds"), f"expected ds_min <= ds <= ds_max, found {c.ds_min:g}, {c.ds:g}, {c.ds_max:g}")

@@ -34,6 +34,7 @@ class SpecialKind(IntEnum):
     HB = 3  # Hopf bifurcation
     NS = 4  # neutral saddle (real pair +-mu): reported only as a rejected Hopf candidate
     LIM = 5  # a control surface reaches a deflection limit (numerics.limits; not a bifurcation)
+    UZ = 6  # user point: the branch at a requested parameter value (numerics.equilibria.user_points)
     END = 9  # end of a branch (range, budget, closure, failure)
 
 
