@@ -86,6 +86,8 @@ def branches_table(result):
     labels = [f"{name} [{unit}]" for name, unit in output_units(model)]
     derived = [j for j, h in enumerate(labels) if h not in header]
     header += [labels[j] for j in derived]
+    tabulated = bool((model.extras or {}).get("table_ranges"))
+    header += ["extrapolated"] if tabulated else []  # tables used outside their breakpoints
     header += ["stability"] + _eig_header(n)
     limits = model.limits if result.limit_margins else ()
     header += [f"margin_{q.name} [{q.display_unit}]" for q in limits] + (["at_limit"] if limits else [])
@@ -101,6 +103,9 @@ def branches_table(result):
                 pp[result.param_index] = pt[n]
                 fo = flight_outputs(model, pt[:n], pp)
                 row += [_num(fo[j]) for j in derived]
+            if tabulated:
+                ext = getattr(b, "extrapolated", None)
+                row += [";".join(ext[i]) if ext is not None and i < len(ext) else ""]
             row += [stability_label(b.stability[i])]
             row += _eig_cells(b.eigenvalues[i], n)
             if limits:

@@ -75,6 +75,9 @@ def trims_table(result):
     demand_labels = [f"demand {h}" if h in value_labels else h for h in demand_labels]
     header = ["point"] + demand_labels + ["status", "residual", "at_bounds"]
     header += value_labels + ["stability"]
+    tabulated = bool((model.extras or {}).get("table_ranges"))
+    if tabulated:
+        header += ["extrapolated"]
     header += [h for i in range(1, n + 1) for h in (f"Re(lambda{i})", f"Im(lambda{i})")] + ["message"]
     rows = []
     for i, pt in enumerate(result.points):
@@ -84,6 +87,8 @@ def trims_table(result):
         fo = flight_outputs(model, pt.x, pt.p)
         row += [_num(fo[j]) for j in derived]
         row += [_stability(pt.stability)]
+        if tabulated:
+            row += [";".join(pt.extrapolated)]
         row += [c for e in pt.eigenvalues for c in (_num(e.real), _num(e.imag))]
         row += [pt.message]
         rows.append(row)

@@ -232,6 +232,8 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
                 )
     if c.report_at:
         add_user_points(result, c)
+    if (model.extras or {}).get("table_ranges"):
+        mark_extrapolation(result)
     if study.detect.limits and model.limit_margins is not None and model.limits:
         progress("locating surface limits", 0, 1)
         t2 = time.perf_counter()
@@ -278,6 +280,31 @@ def add_user_points(result: ContinuationResult, c) -> None:
                 b.stability = np.append(b.stability, classify(eig) if np.all(np.isfinite(eig)) else -1)
                 b.message = f"stopped at the user point {c.parameter} = {to_interface(u.value, unit):.8g}"
         b.special.sort(key=lambda s: (s.index, s.param))
+
+
+def mark_extrapolation(result: ContinuationResult) -> None:
+    """``b.extrapolated[i]``: the tables of a tabulated aircraft used outside their breakpoints at
+    point i of branch b (models/aircraft/table_ranges.py); one warning per table and axis."""
+    from ..models.aircraft.table_ranges import out_of_range, range_warnings
+
+    model, k = result.model, result.param_index
+    n = model.n_states
+    hits = []
+    for b in result.branches:
+        b.extrapolated = []
+        first = None
+        found_any = []
+        for i in range(b.n_points):
+            pp = result.p.copy()
+            pp[k] = b.points[i, n]
+            found = out_of_range(model, b.points[i, :n], pp)
+            b.extrapolated.append(sorted({h.table for h in found}))
+            if found and first is None:
+                first = i
+            found_any += found
+        if found_any:
+            hits.append((f"branch {b.id} (from point {first})", found_any))
+    result.warnings += range_warnings(model, hits)
 
 
 def _truncate_branch(b, m: int) -> None:

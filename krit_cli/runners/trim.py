@@ -33,6 +33,7 @@ class TrimPoint:
     eigenvalues: np.ndarray
     stability: int
     nfev: int = 0
+    extrapolated: list = field(default_factory=list)  # tables used outside their breakpoints here
 
     @property
     def ok(self) -> bool:
@@ -119,6 +120,15 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
         else:
             result.failures.append(f"row {i + 1} ({_demand_text(row)}): {r.message}")
     progress("trimming", n_rows, n_rows)
+    if (model.extras or {}).get("table_ranges"):
+        from ..models.aircraft.table_ranges import out_of_range, range_warnings
+
+        hits = []
+        for i, pt in enumerate(result.points):
+            found = out_of_range(model, pt.x, pt.p) if np.all(np.isfinite(pt.x)) else []
+            pt.extrapolated = sorted({h.table for h in found})
+            hits.append((f"row {i + 1}", found))
+        result.warnings += range_warnings(model, hits)
     result.timings["trim"] = time.perf_counter() - t0
     return result
 

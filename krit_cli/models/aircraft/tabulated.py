@@ -536,6 +536,7 @@ def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="
 
     pack = TablePack()
     table_ids = {}
+    table_ranges = {}  # name -> [(axis, min breakpoint, max breakpoint)] in the axis' units
     used = {t.table for terms in [*desc.derived.values(), desc.thrust,
                                   *[getattr(desc.coefficients, c) for c in desc.coefficients.names()]]
             for t in terms if t.table}
@@ -545,6 +546,7 @@ def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="
         bps, vals = _table_arrays(name, spec, root)
         if len(bps) != len(spec.axes):
             raise TabulatedModelError(f"tables.{name}: {len(spec.axes)} axes declared, the data has {len(bps)}")
+        table_ranges[name] = [(ax, float(np.min(b)), float(np.max(b))) for ax, b in zip(spec.axes, bps)]
         try:
             method = spec.interpolation or desc.default_interpolation
             if spec.interpolation is None and method == "spline" and any(np.any(np.diff(b) == 0) for b in bps):
@@ -662,7 +664,8 @@ def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="
         jac=None,
         source=source,
         references=tuple(desc.references),
-        extras={"tabulated": data, "control_limits": limits, "input_files": table_files(desc, root)},
+        extras={"tabulated": data, "control_limits": limits, "input_files": table_files(desc, root),
+                "table_ranges": table_ranges},
     )
 
 
