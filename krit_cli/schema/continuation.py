@@ -140,8 +140,8 @@ class OrbitsSpec(Strict):
     floquet_tol: float = Field(
         1e-2, gt=0, le=1,
         description=("largest |mu_trivial - 1| of an orbit whose multipliers are trusted [-]: above it the "
-                     "multiplier-based labels (PD, NS) are not set and the orbit's stability is marked unreliable; "
-                     "LPC and BPC detection do not use the multipliers and stay on"),
+                     "labels LPC, PD, NS are not set between such orbits and the orbit's stability is marked "
+                     "unreliable (BPC detection does not use the multipliers)"),
     )
     adapt_every: int = Field(3, ge=0, le=100000,
                              description="redistribute the mesh every k accepted orbits (AUTO's IAD; 0: fixed mesh) [count]")

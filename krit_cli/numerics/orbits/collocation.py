@@ -1611,9 +1611,12 @@ def continue_kernel(rhs, jac, has_jac, p_in, kpar, L, D, w, cm, mesh_in, U_in, T
             g0 = 0.0
             g1 = 0.0
             if kind == SP_LPC and det_lpc and gl * g_lpc < 0.0:
-                hit = True  # the LPC test is the tangent's parameter component: no multipliers needed
-                g0 = g_lpc
-                g1 = gl
+                if floquet_ok:
+                    hit = True
+                    g0 = g_lpc
+                    g1 = gl
+                else:
+                    info[I_NUNLAB] += 1
             elif kind == SP_PD and det_pd and gp * g_pd < 0.0:
                 if floquet_ok:
                     hit = True

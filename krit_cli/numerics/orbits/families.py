@@ -64,7 +64,7 @@ class OrbitSettings:
     detect_pd: bool = True
     detect_ns: bool = True
     detect_bpc: bool = False
-    floquet_tol: float = 1e-2  # |mu_triv - 1| above this: PD/NS are not labelled (LPC, BPC still are)
+    floquet_tol: float = 1e-2  # |mu_triv - 1| above this: PD/NS are not labelled
     step_growth: float = 1.3
     fast_iter: int = 3  # grow the step when Newton took at most this many iterations
     chord_contraction: float = 0.5  # chord iterations while updates shrink by this factor (0: full Newton)
@@ -585,8 +585,8 @@ def continue_orbits(funcs, start: OrbitStart, p=None, param_index=None, settings
             msg += f" at param {orbits[-1].param:.8g}, period {orbits[-1].period:.6g}"
     nunlab = int(info[col.I_NUNLAB])
     if nunlab:
-        msg += (f"; {nunlab} PD/NS crossing(s) not labelled: the trivial multiplier was off by more than "
-                f"floquet_tol = {st.floquet_tol:g} (LPC detection does not use the multipliers and stayed on)")
+        msg += (f"; {nunlab} crossing(s) of test functions not labelled because the trivial multiplier error exceeded "
+                f"floquet_tol = {st.floquet_tol:g}")
     poor = [i for i, o in enumerate(orbits) if o.trivial_error > st.floquet_tol]
     if poor:
         msg += (f"; {len(poor)} orbit(s) with |mu_triv - 1| > {st.floquet_tol:g} (first #{poor[0]}): "
