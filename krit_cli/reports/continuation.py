@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..models.aircraft.derived import flight_outputs, output_units
 from ..models.base import to_interface
 from ..numerics.core.results import KIND_PREFIX, REPORTED_KINDS, SpecialKind, Stability, label_special_points  # noqa: F401
 from . import register_report
@@ -50,6 +51,12 @@ def branches_table(result):
     pq = model.parameters[result.param_index]
     n = model.n_states
     header = ["branch", "point", "origin", "status", pq.label()] + [q.label() for q in model.states]
+    # aircraft models: flight-path angle, load factors, thrust, power (those not already a column)
+    labels = [f"{name} [{unit}]" for name, unit in output_units(model)]
+    derived = [j for j, h in enumerate(labels) if h not in header]
+    header += [labels[j] for j in derived]
+    tabulated = bool((model.extras or {}).get("table_ranges"))
+    header += ["extrapolated"] if tabulated else []  # tables used outside their breakpoints
     header += ["stability"] + _eig_header(n)
     limits = model.limits if result.limit_margins else ()
     header += [f"margin_{q.name} [{q.display_unit}]" for q in limits] + (["at_limit"] if limits else [])
@@ -60,6 +67,14 @@ def branches_table(result):
             pt = b.points[i]
             row = [b.id, i, b.origin, b.status.name, _num(to_interface(pt[n], pq.unit))]
             row += [_num(v) for v in _states_interface(model, pt[:n])]
+            if derived:
+                pp = result.p.copy()
+                pp[result.param_index] = pt[n]
+                fo = flight_outputs(model, pt[:n], pp)
+                row += [_num(fo[j]) for j in derived]
+            if tabulated:
+                ext = getattr(b, "extrapolated", None)
+                row += [";".join(ext[i]) if ext is not None and i < len(ext) else ""]
             row += [stability_label(b.stability[i])]
             row += _eig_cells(b.eigenvalues[i], n)
             if limits:

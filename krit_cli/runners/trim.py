@@ -1,7 +1,8 @@
 """Runner of ``trim`` studies: one :func:`krit_cli.models.aircraft.trim.trim_flight` per demand row.
 
 Each row is solved from the study's guess, or (``trim.chain``) from the previous row's trim
-when that converged, so a table of speeds follows one trim branch. A row with no trim keeps its
+when that converged, so a table of speeds follows one trim branch; a chained row that finds no
+trim is solved again from the study's guess before it is given up. A row with no trim keeps its
 least-squares result and status, and is listed in ``failures``. The local stability of every
 trim comes from the eigenvalues of df/dx there. No file I/O.
 """
@@ -32,6 +33,7 @@ class TrimPoint:
     eigenvalues: np.ndarray
     stability: int
     nfev: int = 0
+    extrapolated: list = field(default_factory=list)  # tables used outside their breakpoints here
 
     @property
     def ok(self) -> bool:
@@ -99,6 +101,11 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
         )
         fx = {k: v for k, v in fixed.items() if not (k == "altitude" and kw["altitude"] is not None)}
         r = trim_flight(model, free=free, fixed=fx, guess=guess, bounds=bounds, tol=t.tol, **kw)
+        if not r.ok and guess != guess0:  # a chain that sticks: retry from the study's guess
+            r0 = trim_flight(model, free=free, fixed=fx, guess=guess0, bounds=bounds, tol=t.tol, **kw)
+            if r0.ok or r0.residual < r.residual:
+                r0.message += " (from the study's guess: the previous row's trim did not lead to one)"
+                r = r0
         eig = np.full(model.n_states, np.nan + 0j)
         stab = -1
         status, message = r.status.name, r.message
@@ -119,6 +126,15 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
         else:
             result.failures.append(f"row {i + 1} ({_demand_text(row)}): {pt.message}")
     progress("trimming", n_rows, n_rows)
+    if (model.extras or {}).get("table_ranges"):
+        from ..models.aircraft.table_ranges import out_of_range, range_warnings
+
+        hits = []
+        for i, pt in enumerate(result.points):
+            found = out_of_range(model, pt.x, pt.p) if np.all(np.isfinite(pt.x)) else []
+            pt.extrapolated = sorted({h.table for h in found})
+            hits.append((f"row {i + 1}", found))
+        result.warnings += range_warnings(model, hits)
     result.timings["trim"] = time.perf_counter() - t0
     return result
 

@@ -499,6 +499,17 @@ def _table_arrays(name, spec, root: Path):
     return bps, vals * _num(spec.scale)
 
 
+def table_files(desc: AircraftDescription, root: Path) -> list[str]:
+    """Absolute paths of every file the tables of ``desc`` are read from (for the manifest's hashes)."""
+    out = []
+    for spec in desc.tables.values():
+        names = [spec.file] if spec.file is not None else []
+        names += list(spec.breakpoint_files or [])
+        names += [s.file for s in (spec.stack or [])]
+        out += [str((root / n).resolve()) for n in names]
+    return list(dict.fromkeys(out))
+
+
 def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="tabulated",
                 rhs_mode: str | None = None) -> Model:
     """Pack ``desc`` (tables read from ``data_dir``) into a Model (see module docstring).
@@ -525,6 +536,7 @@ def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="
 
     pack = TablePack()
     table_ids = {}
+    table_ranges = {}  # name -> [(axis, min breakpoint, max breakpoint)] in the axis' units
     used = {t.table for terms in [*desc.derived.values(), desc.thrust,
                                   *[getattr(desc.coefficients, c) for c in desc.coefficients.names()]]
             for t in terms if t.table}
@@ -534,6 +546,7 @@ def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="
         bps, vals = _table_arrays(name, spec, root)
         if len(bps) != len(spec.axes):
             raise TabulatedModelError(f"tables.{name}: {len(spec.axes)} axes declared, the data has {len(bps)}")
+        table_ranges[name] = [(ax, float(np.min(b)), float(np.max(b))) for ax, b in zip(spec.axes, bps)]
         try:
             method = spec.interpolation or desc.default_interpolation
             if spec.interpolation is None and method == "spline" and any(np.any(np.diff(b) == 0) for b in bps):
@@ -651,7 +664,8 @@ def build_model(desc: AircraftDescription, data_dir=None, base_dir=".", source="
         jac=None,
         source=source,
         references=tuple(desc.references),
-        extras={"tabulated": data, "control_limits": limits},
+        extras={"tabulated": data, "control_limits": limits, "input_files": table_files(desc, root),
+                "table_ranges": table_ranges},
     )
 
 

@@ -34,6 +34,7 @@ class SpecialKind(IntEnum):
     HB = 3  # Hopf bifurcation
     NS = 4  # neutral saddle (real pair +-mu): reported only as a rejected Hopf candidate
     LIM = 5  # a control surface reaches a deflection limit (numerics.limits; not a bifurcation)
+    UZ = 6  # user point: the branch at a requested parameter value (numerics.equilibria.user_points)
     END = 9  # end of a branch (range, budget, closure, failure)
 
 
@@ -128,8 +129,9 @@ class Branch:
 
 # Labels of the special points of a continuation result (LP1, H2, ...), shared by the
 # runner (orbit families start from labelled Hopf points) and the report (special_points.csv).
-REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM)
-KIND_PREFIX = {SpecialKind.LP: "LP", SpecialKind.BP: "BP", SpecialKind.HB: "H", SpecialKind.LIM: "LIM"}
+REPORTED_KINDS = (SpecialKind.LP, SpecialKind.BP, SpecialKind.HB, SpecialKind.LIM, SpecialKind.UZ)
+KIND_PREFIX = {SpecialKind.LP: "LP", SpecialKind.BP: "BP", SpecialKind.HB: "H", SpecialKind.LIM: "LIM",
+               SpecialKind.UZ: "UZ"}
 
 
 def label_special_points(result):
