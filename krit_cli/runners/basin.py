@@ -111,21 +111,26 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
     t0 = time.perf_counter()
     n1, n2 = s.resolution
 
+    bm = None
     if study.discover:
         d = study.discovery
-        m1, m2 = min(d.samples[0], n1), min(d.samples[1], n2)
-        _, _, Xs = plane.grid(u_rng, v_rng, m1, m2)
         seeds = [center.copy()]
         if ref is not None:
             seeds.append(ref)
         seeds += [model.state_vector(sd) for sd in d.seeds]
         ds = B.DiscoverySettings(t_transient=d.t_transient, t_window=d.t_window, recurrence_tol=d.recurrence_tol,
                                  max_candidates=d.max_candidates)
-        disc = B.discover_attractors(model.funcs, p, Xs, equilibrium_seeds=seeds, r_max=r_max, ig=ig, ds=ds,
-                                     hits=nb.hits, safety=nb.safety, contraction=nb.contraction, progress=progress)
+        atts, bm, disc = B.discover_and_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, samples=d.samples,
+                                            equilibrium_seeds=seeds, t_max=study.integration.t_max, ig=ig, ds=ds,
+                                            hits=nb.hits, r_max=r_max, safety=nb.safety,
+                                            contraction=nb.contraction, progress=progress)
         result.discovery = disc
-        atts = disc.attractors
         result.warnings += [f"discovery: {msg}" for msg in disc.notes]
+        for k, a in enumerate(disc.aperiodic):
+            a.name = a.name or f"A{k + 1}"
+            result.failures.append(f"{a.name}: a {a.type} attractor (largest Lyapunov exponent {a.lyapunov:.4g} 1/s, "
+                                   f"no closed orbit) has no guaranteed neighbourhood here: nodes reaching it "
+                                   "are unresolved")
     else:
         atts = []
         for i, a in enumerate(study.attractors):
@@ -173,11 +178,14 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
     if not atts:
         result.failures.append("no stable attractor found or given: no node can be resolved")
 
-    progress("integrating the grid", 0, n1 * n2)
-    bm = B.basin_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, atts, t_max=study.integration.t_max, ig=ig,
-                     hits=nb.hits, progress=progress)
+    if bm is None:
+        progress("integrating the grid", 0, n1 * n2)
+        bm = B.basin_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, atts, t_max=study.integration.t_max, ig=ig,
+                         hits=nb.hits, progress=progress)
     result.map = bm
     result.timings["grid"] = bm.elapsed
+    if study.discover:
+        result.timings["attractors"] = time.perf_counter() - t0 - bm.elapsed
     c = bm.counts()
     if c.get(B.UNRESOLVED, 0):
         result.failures.append(f"{c[B.UNRESOLVED]} of {bm.n_nodes} nodes unresolved: no neighbourhood entered by "

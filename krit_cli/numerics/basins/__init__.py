@@ -16,6 +16,10 @@ _EXPORTS = {
     "DiscoverySettings": ".domains",
     "Discovery": ".domains",
     "discover_attractors": ".domains",
+    "discover_and_map": ".domains",
+    "resolve_unresolved": ".domains",
+    "AperiodicAttractor": ".domains",
+    "largest_lyapunov": ".domains",
     "labels_from_ensemble": ".domains",
 }
 __all__ = list(_EXPORTS)

@@ -8,6 +8,18 @@ tolerance at least twice with equal intervals the motion has settled on a cycle;
 Newton above refines it. A cycle is new only if no known cycle has the same period (relative
 1e-3) and passes within 1e-2 of its size through the new fixed point; the remaining candidates
 are re-run with the new neighbourhood as a stop, so one cycle is never counted twice.
+
+A candidate whose returns do not settle within ``t_window`` (a slowly attracting cycle, a torus,
+a chaotic set) is tried by the Poincare Newton from its first return time; when that finds no
+stable cycle, the largest Lyapunov exponent of the motion (Benettin et al., Meccanica 15, 9,
+1980: two trajectories d0 apart, renormalised every ``t_renorm``) separates a chaotic set
+(lambda_1 T_r > ``chaos_threshold``, T_r the mean return time) from quasi-periodic motion on
+a torus; either is reported as an :class:`AperiodicAttractor`, never as a cycle. Such sets have
+no guaranteed neighbourhood here: the nodes that reach them stay UNRESOLVED.
+
+:func:`resolve_unresolved` finds attractors from the nodes of a map themselves: the end states
+of the UNRESOLVED nodes are the candidates, and every node still unresolved is integrated again
+from its initial state with the new neighbourhoods as stops (no label is inferred).
 No file I/O.
 """
 
@@ -35,6 +47,41 @@ class DiscoverySettings:
     max_rounds: int = 30
     period_rel_tol: float = 1e-3
     orbit_dist_rel_tol: float = 1e-2
+    t_lyapunov: float = 200.0  # length of the largest-Lyapunov-exponent run [s]
+    chaos_threshold: float = 0.05  # lambda_1 x mean return time above which the set is chaotic [-]
+    set_dist_rel_tol: float = 0.05  # a candidate whose motion fills a known set's box to this fraction of its extent is that set
+
+
+@dataclass
+class AperiodicAttractor:
+    """Attracting set that is neither an equilibrium nor a closed orbit (``kind`` 'aperiodic'):
+    ``type`` 'chaotic' or 'quasi-periodic', largest Lyapunov exponent ``lyapunov`` [1/s], mean
+    return time to its secant plane ``return_time`` [s], a trajectory sample ``profile`` on it."""
+
+    x: np.ndarray
+    type: str
+    lyapunov: float
+    return_time: float
+    profile_t: np.ndarray
+    profile: np.ndarray
+    name: str = ""
+    source: str = "recurrence failed, largest Lyapunov exponent"
+    notes: list[str] = field(default_factory=list)
+    kind: str = "aperiodic"
+
+    @property
+    def size(self) -> float:
+        return float(np.max(np.ptp(self.profile, axis=0)))
+
+    def same_set(self, samples, rel_tol: float) -> bool:
+        """True when a trajectory sample (k, n) of another candidate fills the same box: every
+        coordinate's min and max agree within rel_tol of this set's extent (a set is compared
+        by where its motion goes, not by one point: a point on a torus or a chaotic set can be
+        far from any sample of a finite run on it)."""
+        S = np.asarray(samples, dtype=np.float64)
+        tol = rel_tol * max(self.size, 1e-12)
+        return bool(np.all(np.abs(S.min(axis=0) - self.profile.min(axis=0)) <= tol)
+                    and np.all(np.abs(S.max(axis=0) - self.profile.max(axis=0)) <= tol))
 
 
 @dataclass
@@ -46,6 +93,7 @@ class Discovery:
     unsettled: int = 0
     rounds: int = 0
     elapsed: float = 0.0
+    aperiodic: list = field(default_factory=list)
 
 
 def sort_attractors(attractors) -> list:
@@ -103,7 +151,7 @@ def recurrence_cycle(funcs, x_a, p, t_window: float, ig: IntegrationSettings, re
 def discover_attractors(funcs, p, X_sample, *, known=(), equilibrium_seeds=(), r_max: float = 1.0,
                         ig: IntegrationSettings | None = None, ds: DiscoverySettings | None = None,
                         hits: int = DEFAULT_HITS, safety: float = DEFAULT_SAFETY,
-                        contraction: float = DEFAULT_CONTRACTION, progress=None) -> Discovery:
+                        contraction: float = DEFAULT_CONTRACTION, known_sets=(), progress=None) -> Discovery:
     """Find stable equilibria and closed orbits reached from the sample X_sample (see module doc)."""
     t_start = time.perf_counter()
     ig = ig or IntegrationSettings()
@@ -111,6 +159,7 @@ def discover_attractors(funcs, p, X_sample, *, known=(), equilibrium_seeds=(), r
     p = np.ascontiguousarray(p, dtype=np.float64)
     atts = sort_attractors(list(known))
     out = Discovery(atts)
+    sets = list(known_sets)
 
     def add_equilibrium(x, source):
         for a in atts:
@@ -154,21 +203,39 @@ def discover_attractors(funcs, p, X_sample, *, known=(), equilibrium_seeds=(), r
             if add_equilibrium(nr.x, "Newton from the end state of a trajectory"):
                 pending = np.vstack([pending, x_a[None, :]])  # re-run: it should now enter the ellipsoid
                 continue
-            known_eq = [a for a in atts if a.kind == "equilibrium" and same_equilibrium(a, nr.x)]
-            if known_eq and np.linalg.norm(nr.x - x_a) <= 0.5 * max(1.0, np.linalg.norm(x_a)):
-                slow.append(known_eq[0].name or "a known equilibrium")
-                out.notes.append(f"candidate {out.examined}: still approaching a known stable equilibrium at "
-                                 f"t = {ds.t_transient:g} (slow convergence, not a new attractor)")
-                continue
+        known_eq = [a for a in atts if a.kind == "equilibrium" and nr.converged and same_equilibrium(a, nr.x)]
         T, msg = recurrence_cycle(funcs, x_a, p, ds.t_window, ig, ds.recurrence_tol)
         if not np.isfinite(T):
             if msg == "equilibrium":
                 if add_equilibrium(x_a, "Newton from the end state of a trajectory"):
                     continue
-            out.unsettled += 1
-            out.notes.append(f"candidate {out.examined}: {msg}")
-            continue
-        orb, msg = orbit_attractor(funcs, x_a, T, p, ig, source="recurrence", contraction=contraction)
+            if sets and msg != "equilibrium":
+                try:
+                    samples = return_times(funcs, x_a, p, ds.t_window, ig)[2]
+                except ValueError:
+                    samples = None
+                if samples is not None and any(a.same_set(samples, ds.set_dist_rel_tol) for a in sets):
+                    out.duplicates += 1
+                    out.notes.append(f"candidate {out.examined}: on a known aperiodic set (not counted again)")
+                    continue
+            found, msg2 = classify_unsettled(funcs, x_a, p, ig, ds, contraction,
+                                             approaching=known_eq[0] if known_eq else None)
+            if found is None and msg2.startswith("still approaching"):
+                slow.append(known_eq[0].name or "a known equilibrium")
+                out.notes.append(f"candidate {out.examined}: {msg2} at t = {ds.t_transient:g} (slow convergence, "
+                                 "not a new attractor)")
+                continue
+            if found is None or found.kind == "aperiodic":
+                out.unsettled += 1
+                out.notes.append(f"candidate {out.examined}: {msg}" + (f"; {msg2}" if msg2 else ""))
+                if found is not None:
+                    sets.append(found)
+                    out.aperiodic.append(found)
+                    out.notes.append(f"candidate {out.examined}: {found.type} attractor (no cycle): {found.notes[-1]}")
+                continue
+            orb, msg = found, ""
+        else:
+            orb, msg = orbit_attractor(funcs, x_a, T, p, ig, source="recurrence", contraction=contraction)
         if orb is None or not orb.stable:
             out.unsettled += 1
             out.notes.append(f"candidate {out.examined}: cycle with T = {T:.6g} rejected: {msg}")
@@ -187,3 +254,205 @@ def discover_attractors(funcs, p, X_sample, *, known=(), equilibrium_seeds=(), r
     out.elapsed = time.perf_counter() - t_start
     return out
 
+
+
+def largest_lyapunov(funcs, x0, p, t_total: float, ig: IntegrationSettings, *, t_renorm: float = 0.5,
+                     d0_rel: float = 1e-8):
+    """Largest Lyapunov exponent lambda_1 = (1 / t) sum_k ln(|d_k| / d0) [1/s] of the motion from
+    x0 (Benettin et al. 1980): a companion trajectory d0 = d0_rel max(1, |x0|) away is carried
+    along and pulled back to distance d0 every ``t_renorm`` s, over ``t_total`` s. Returns
+    (lambda_1, t_done): t_done < t_total when a run stopped early (divergence, failure)."""
+    x = np.ascontiguousarray(x0, dtype=np.float64).copy()
+    n = x.shape[0]
+    d0 = d0_rel * max(1.0, float(np.linalg.norm(x)))
+    rng = np.random.default_rng(12345)
+    e = rng.standard_normal(n)
+    y = x + d0 * e / np.linalg.norm(e)
+    acc = 0.0
+    t = 0.0
+    n_seg = max(1, int(round(t_total / t_renorm)))
+    for _ in range(n_seg):
+        ens = _it.integrate_ensemble(funcs, np.vstack([x, y]), p, t + t_renorm, t0=t, method=ig.method,
+                                     rtol=min(ig.rtol, 1e-10), atol=min(ig.atol, 1e-12), bound=ig.bound,
+                                     max_steps=ig.max_steps)
+        if not np.all(ens.status == _it.T_END):
+            break
+        x, y = ens.x[0].copy(), ens.x[1]
+        d = float(np.linalg.norm(y - x))
+        if not d > 0:
+            break
+        acc += np.log(d / d0)
+        y = x + (d0 / d) * (y - x)
+        t += t_renorm
+    return (acc / t if t > 0 else float("nan")), t
+
+
+def return_times(funcs, x_a, p, t_window: float, ig: IntegrationSettings):
+    """(times (m,), crossing states (m, n), samples (k, n)) of the forward crossings of the plane
+    through x_a with normal f(x_a) over ``t_window`` (empty when the run stops early)."""
+    x_a = np.ascontiguousarray(x_a, dtype=np.float64)
+    normal = _unit_normal(funcs, x_a, p)
+    ev = _it.PlaneEvent(normal=normal, point=x_a, direction=1, terminal=0)
+    tt = np.linspace(0.0, t_window, 2001)
+    tr = _it.integrate(funcs, x_a, p, (0.0, t_window), method=ig.method, rtol=ig.rtol, atol=ig.atol, bound=ig.bound,
+                       max_steps=ig.max_steps, t_eval=tt, events=[ev])
+    if tr.status != _it.T_END:
+        return np.empty(0), np.empty((0, x_a.shape[0])), tr.x
+    keep = tr.t_events > 1e-6 * t_window
+    return tr.t_events[keep], tr.x_events[keep], tr.x
+
+
+def classify_unsettled(funcs, x_a, p, ig: IntegrationSettings, ds: DiscoverySettings, contraction: float,
+                       approaching: EquilibriumAttractor | None = None):
+    """A candidate whose returns did not settle: (OrbitAttractor | AperiodicAttractor | None, message).
+
+    First the Poincare Newton from x_a with the first return time as the period guess (a slowly
+    attracting cycle converges there); then, when Newton from x_a reached the stable equilibrium
+    ``approaching``, the motion is still approaching it if its Lyapunov function V = d^T P d
+    falls over the window (mean of the last third < 0.9 x mean of the first third); otherwise
+    the largest Lyapunov exponent decides between 'chaotic' (lambda_1 T_r > chaos_threshold)
+    and 'quasi-periodic' (a torus)."""
+    try:
+        te, xe, samples = return_times(funcs, x_a, p, ds.t_window, ig)
+    except ValueError:
+        return None, "equilibrium"
+    if te.size < 3:
+        return None, f"fewer than 3 returns to the secant plane in t = {ds.t_window:g}"
+    T1 = float(te[0])
+    orb, msg = orbit_attractor(funcs, x_a, T1, p, ig, source="Poincare Newton from an unsettled end state",
+                               contraction=contraction)
+    if orb is not None and orb.stable:
+        return orb, ""
+    if approaching is not None:
+        d = samples - approaching.x
+        Vs = np.einsum("ki,ij,kj->k", d, approaching.P, d)
+        m = Vs.shape[0] // 3
+        if m >= 1 and np.mean(Vs[-m:]) < 0.9 * np.mean(Vs[:m]):
+            return None, f"still approaching the stable equilibrium {approaching.name}".rstrip()
+    lam, t_done = largest_lyapunov(funcs, x_a, p, ds.t_lyapunov, ig)
+    if not t_done >= 0.99 * ds.t_lyapunov:
+        return None, f"Lyapunov-exponent run stopped at t = {t_done:g}"
+    Tr = float(np.mean(np.diff(np.concatenate([[0.0], te]))))
+    kind = "chaotic" if lam * Tr > ds.chaos_threshold else "quasi-periodic"
+    k = max(2, samples.shape[0])
+    att = AperiodicAttractor(np.asarray(x_a, dtype=np.float64).copy(), kind, float(lam), Tr,
+                             np.linspace(0.0, ds.t_window, k), samples)
+    att.notes.append(f"largest Lyapunov exponent {lam:.4g} 1/s over {ds.t_lyapunov:g} s, mean return time "
+                     f"{Tr:.4g} s (lambda_1 T_r = {lam * Tr:.3g}; chaotic above {ds.chaos_threshold:g}); "
+                     f"Poincare Newton: {msg or 'unstable cycle'}")
+    return att, ""
+
+
+def resolve_unresolved(funcs, p, X0, labels, t_end, attractors, *, t_max: float, ig: IntegrationSettings,
+                       ds: DiscoverySettings, hits: int = DEFAULT_HITS, r_max: float = 1.0,
+                       safety: float = DEFAULT_SAFETY, contraction: float = DEFAULT_CONTRACTION,
+                       x_end=None, status=None, n_steps=None, known_sets=(), max_rounds: int = 3, progress=None):
+    """Discovery from the nodes themselves: the end states of the UNRESOLVED nodes (label -1) are
+    candidates (:func:`discover_attractors`); when new attractors appear, the nodes still
+    unresolved are integrated again from X0 up to t_max with all neighbourhoods as stops.
+
+    Returns (attractors, labels, t_end, x_end, Discovery, nodes re-integrated); ``status`` and
+    ``n_steps`` (flat views) are updated in place. Labels of resolved nodes are renumbered to
+    the new attractor order (equilibria first)."""
+    from .sections import UNRESOLVED
+    from .maps import labels_from_ensemble
+
+    labels = np.array(labels, dtype=np.int64).ravel().copy()
+    t_end = np.array(t_end, dtype=np.float64).ravel().copy()
+    x_end = np.array(x_end, dtype=np.float64).copy()
+    atts = list(attractors)
+    total = Discovery(atts, aperiodic=list(known_sets))
+    rerun = 0
+    for _ in range(max_rounds):
+        idx = np.nonzero(labels == UNRESOLVED)[0]
+        if idx.size == 0:
+            break
+        # candidates spread over the unresolved end states: farthest-point order
+        cand = _spread(x_end[idx], ds.max_candidates)
+        d = discover_attractors(funcs, p, x_end[idx][cand], known=atts, r_max=r_max, ig=ig, ds=ds, hits=hits,
+                                safety=safety, contraction=contraction, known_sets=total.aperiodic, progress=progress)
+        total.notes += d.notes
+        total.duplicates += d.duplicates
+        total.examined += d.examined
+        total.unsettled += d.unsettled
+        total.rounds += d.rounds
+        new_sets = [s for s in d.aperiodic if not any(s is t for t in total.aperiodic)]
+        total.aperiodic += new_sets
+        if len(d.attractors) == len(atts):
+            break
+        old = atts
+        atts = d.attractors
+        remap = np.array([next(j for j, b in enumerate(atts) if b is a) for a in old], dtype=np.int64)
+        sel = labels >= 0
+        labels[sel] = remap[labels[sel]]
+        if progress:
+            progress("re-integrating unresolved nodes", 0, idx.size)
+        ens = _it.integrate_ensemble(funcs, X0[idx], p, float(t_max), method=ig.method, rtol=ig.rtol, atol=ig.atol,
+                                     bound=ig.bound, max_steps=ig.max_steps, stop=stop_set(atts, hits))
+        rerun += idx.size
+        labels[idx] = labels_from_ensemble(ens)
+        t_end[idx] = ens.t
+        x_end[idx] = ens.x
+        if status is not None:
+            status[idx] = ens.status
+        if n_steps is not None:
+            n_steps[idx] = ens.n_steps
+    total.attractors = atts
+    return atts, labels, t_end, x_end, total, rerun
+
+
+def _spread(X, k: int) -> np.ndarray:
+    """Indices of up to k rows of X in farthest-point order (first: row 0)."""
+    m = X.shape[0]
+    if m <= k:
+        return np.arange(m)
+    scale = np.maximum(np.ptp(X, axis=0), 1e-12)
+    Y = X / scale
+    chosen = [0]
+    dmin = np.linalg.norm(Y - Y[0], axis=1)
+    for _ in range(k - 1):
+        j = int(np.argmax(dmin))
+        if dmin[j] <= 0:
+            break
+        chosen.append(j)
+        dmin = np.minimum(dmin, np.linalg.norm(Y - Y[j], axis=1))
+    return np.array(chosen)
+
+
+def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, samples=(8, 8), equilibrium_seeds=(),
+                     known=(), t_max: float, ig: IntegrationSettings | None = None,
+                     ds: DiscoverySettings | None = None, hits: int = DEFAULT_HITS, r_max: float = 1.0,
+                     safety: float = DEFAULT_SAFETY, contraction: float = DEFAULT_CONTRACTION, progress=None):
+    """``attractors: auto`` end to end: discovery on a ``samples`` sub-grid (Newton from the seeds,
+    recurrence from unresolved end states), the map of the n1 x n2 grid, then
+    :func:`resolve_unresolved` on the map's own unresolved nodes.
+
+    Returns (attractors, BasinMap, Discovery); ``BasinMap.rerun`` counts the nodes integrated
+    again after a late discovery."""
+    from .maps import basin_map
+
+    ig = ig or IntegrationSettings()
+    ds = ds or DiscoverySettings()
+    t0 = time.perf_counter()
+    m1, m2 = min(samples[0], n1), min(samples[1], n2)
+    _, _, Xs = plane.grid(u_range, v_range, max(m1, 2), max(m2, 2))
+    disc = discover_attractors(funcs, p, Xs, known=known, equilibrium_seeds=equilibrium_seeds, r_max=r_max, ig=ig,
+                               ds=ds, hits=hits, safety=safety, contraction=contraction, progress=progress)
+    atts = disc.attractors
+    bm = basin_map(funcs, p, plane, u_range, v_range, n1, n2, atts, t_max=t_max, ig=ig, hits=hits, progress=progress)
+    _, _, X0 = plane.grid(u_range, v_range, n1, n2)
+    atts, lab, t_end, x_end, late, rerun = resolve_unresolved(
+        funcs, p, X0, bm.labels, bm.t_end, atts, t_max=t_max, ig=ig, ds=ds, hits=hits, r_max=r_max, safety=safety,
+        contraction=contraction, x_end=bm.x_end, status=bm.status.reshape(-1), n_steps=bm.n_steps.reshape(-1),
+        known_sets=disc.aperiodic, progress=progress)
+    shape = bm.labels.shape
+    bm.labels, bm.t_end, bm.x_end = lab.reshape(shape), t_end.reshape(shape), x_end
+    bm.rerun = rerun
+    disc.attractors = atts
+    disc.notes += [f"from the map's unresolved nodes: {m}" for m in late.notes]
+    disc.duplicates += late.duplicates
+    disc.examined += late.examined
+    disc.unsettled += late.unsettled
+    disc.aperiodic += [s for s in late.aperiodic if not any(s is t for t in disc.aperiodic)]
+    disc.elapsed = time.perf_counter() - t0 - bm.elapsed
+    return atts, bm, disc

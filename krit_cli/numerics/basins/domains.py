@@ -3,6 +3,7 @@ labels), :mod:`.neighbourhoods` (Lyapunov ellipsoids, Poincare discs), :mod:`.ma
 basin map) and :mod:`.discovery` (attractors found from the nodes). Everything is re-exported."""
 
 from .discovery import *  # noqa: F401,F403
+from .discovery import AperiodicAttractor, classify_unsettled, discover_and_map, largest_lyapunov  # noqa: F401
 from .neighbourhoods import _polyline_distance  # noqa: F401
 from .maps import *  # noqa: F401,F403
 from .neighbourhoods import *  # noqa: F401,F403

@@ -56,6 +56,7 @@ class BasinMap:
     x_end: np.ndarray
     n_steps: np.ndarray
     elapsed: float
+    rerun: int = 0  # nodes integrated again after a late discovery (discovery.resolve_unresolved)
 
     @property
     def n_nodes(self) -> int:

@@ -1,0 +1,36 @@
+# Paper figure 13 (Goman & Khramtsovsky 1998): domains of attraction of the closed-loop fighter
+# at stabilator -24 deg, aileron = rudder = 0, K_omega = 9, K_beta = 1.8 (differential stabilator
+# eta = K_beta beta - K_omega r_w b/2V, |eta| <= 5 deg), cross-section in (p, beta) through the
+# symmetric equilibrium. The attractors are discovered (no guesses): Newton from the reference
+# equilibrium, recurrence on a Poincare section from the end states of the grid nodes.
+# Expected (../shared/PAPER-TARGETS.md, figures 10-13): the stable equilibrium and the large orbit.
+kind: basin
+name: fig13_basins
+description: Closed-loop fighter, phi_s = -24 deg, K_beta = 1.8, K_omega = 9 (paper figure 13).
+model: fighter
+parameters:
+  phi_s_cmd: -24.0
+  da_cmd: 0.0
+  dr_cmd: 0.0
+  K_beta: 1.8
+  K_omega: 9.0
+  asym_at_beta0: 0.0
+section:
+  axes: [p, beta]
+  ranges: {p: [-60.0, 60.0], beta: [-20.0, 20.0]}
+  resolution: [40, 40]
+  reference_equilibrium: {alpha: 30.0, theta: 10.0, phi_s: -24.0}
+attractors: auto
+discovery:
+  samples: [10, 10]
+  t_transient: 200.0
+  t_window: 100.0
+integration:
+  method: dopri5
+  rtol: 1.0e-7
+  atol: 1.0e-9
+  t_max: 600.0
+  bound: 1.0e6  # |state| limit in internal units: thrust T is about 4e4 N
+plot:
+  title: "Figure 13: closed loop, phi_s = -24 deg, K_beta = 1.8, K_omega = 9: domains of attraction in (p, beta)"
+  style: markers
