@@ -29,7 +29,7 @@ integration:
   method: dopri5
   rtol: 1.0e-7
   atol: 1.0e-9
-  t_max: 600.0
+  t_max: 2400.0  # the equilibrium decays at Re(lambda) = -0.0032 1/s: about 2000 s from the far nodes of its domain into the ellipsoid
   bound: 1.0e6  # |state| limit in internal units: thrust T is about 4e4 N
 plot:
   title: "Figure 12: closed loop, phi_s = -24 deg, K_beta = 1.4, K_omega = 9: domains of attraction in (p, beta)"

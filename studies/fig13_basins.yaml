@@ -29,7 +29,7 @@ integration:
   method: dopri5
   rtol: 1.0e-7
   atol: 1.0e-9
-  t_max: 600.0
+  t_max: 1500.0  # the equilibrium decays at Re(lambda) = -0.0088 1/s
   bound: 1.0e6  # |state| limit in internal units: thrust T is about 4e4 N
 plot:
   title: "Figure 13: closed loop, phi_s = -24 deg, K_beta = 1.8, K_omega = 9: domains of attraction in (p, beta)"

@@ -47,6 +47,28 @@ def _status_name(code) -> str:
     return _STATUS.get(int(code), f"STATUS_{int(code)}")
 
 
+def paper_styles(attractors) -> list[tuple]:
+    """(marker, colour, size factor, description) per attractor in the convention of the paper's
+    figures 10-13: an equilibrium's domain white (no marker), the largest closed orbit's dark
+    circles, the next one's light small crosses, further orbits other markers; fixed by the
+    attractor's kind and size rank, so the same attractor looks the same in every figure."""
+    orbits = sorted((k for k, a in enumerate(attractors) if a.kind == "orbit"), key=lambda k: -attractors[k].size)
+    rank = {k: r for r, k in enumerate(orbits)}
+    out = []
+    for k, a in enumerate(attractors):
+        if a.kind == "equilibrium":
+            out.append((None, "white", 1.0, "stable equilibrium: white"))
+        elif rank[k] == 0:
+            out.append(("o", "#222222", 1.0, "largest closed orbit: dark circles"))
+        elif rank[k] == 1:
+            out.append(("x", "#8c8c8c", 0.6, "second closed orbit: light crosses"))
+        else:
+            j = rank[k] - 2
+            out.append((ATTRACTOR_MARKERS[(j + 3) % len(ATTRACTOR_MARKERS)], MARKERS_STRONG[j % len(MARKERS_STRONG)],
+                        1.0, "closed orbit"))
+    return out
+
+
 def basin_table(result):
     model, bm = result.model, result.map
     ix, iy = result.axes
@@ -89,6 +111,10 @@ def attractor_rows(result):
         mt = bm.mean_time(k) if bm is not None else float("nan")
         rows.append([k, a.name, a.kind, a.source, period] + [_num(v) for v in pt] +
                     ["stable", stab, nb, size, n, _num(frac), _num(mt)])
+    for a in getattr(result.discovery, "aperiodic", []) or []:
+        rows.append(["", a.name, f"aperiodic ({a.type})", a.source, ""] + [_num(v) for v in _interface(model, a.x)] +
+                    ["attracting", f"largest Lyapunov exponent {a.lyapunov:.6g} 1/s", "none (nodes unresolved)",
+                     "", "", "", ""])
     if bm is not None:
         from ..numerics.basins.domains import DIVERGED, FAILED, UNRESOLVED
 
@@ -136,12 +162,15 @@ def basin_figure(result) -> dict[str, bytes]:
     else:
         U, V = np.meshgrid(ux, vy)
         ms = max(1.0, min(30.0, 4000.0 / n))
+        styles = paper_styles(result.attractors)
         for k, a in enumerate(result.attractors):
             sel = bm.labels == k
-            mk = ATTRACTOR_MARKERS[k % len(ATTRACTOR_MARKERS)]
-            col = MARKERS_STRONG[k % len(MARKERS_STRONG)]
-            ax.scatter(U[sel], V[sel], s=ms, marker=mk, c=col, linewidths=0.6)
-            handles.append(Line2D([], [], linestyle="", marker=mk, color=col, label=text(k, f"{a.name} ({a.kind})")))
+            mk, col, size, desc = styles[k]
+            if mk is None:  # the equilibrium's domain: white (paper figures 12, 13)
+                handles.append(Patch(facecolor="white", edgecolor="0.4", label=text(k, f"{a.name} ({desc})")))
+                continue
+            ax.scatter(U[sel], V[sel], s=ms * size, marker=mk, c=col, linewidths=0.6)
+            handles.append(Line2D([], [], linestyle="", marker=mk, color=col, label=text(k, f"{a.name} ({desc})")))
         for lab in (-1, -2, -3):
             col, mk, name = SPECIAL_STYLE[lab]
             sel = bm.labels == lab
@@ -211,7 +240,9 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
             e.update(section_point=[float(v) for v in _interface(model, a.point)],
                      section_normal=[float(v) for v in a.normal], period=a.period,
                      multipliers=[[float(z.real), float(z.imag)] for z in a.multipliers], disc_radius=a.radius,
-                     poincare_residual=a.residual)
+                     poincare_residual=a.residual,
+                     amplitude={q.name: float(0.5 * np.ptp(to_interface(a.profile[:, i], q.unit)))
+                                for i, q in enumerate(model.states)})
         if bm is not None:
             e.update(nodes=int(np.sum(bm.labels == k)), fraction=bm.fraction(k), mean_time=bm.mean_time(k))
         atts.append(e)
@@ -219,10 +250,15 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
     if result.discovery is not None:
         d = result.discovery
         disc = {"examined": d.examined, "duplicates_merged": d.duplicates, "unsettled": d.unsettled,
-                "rounds": d.rounds, "elapsed_s": round(d.elapsed, 6), "notes": list(d.notes)}
+                "rounds": d.rounds, "elapsed_s": round(d.elapsed, 6), "notes": list(d.notes),
+                "aperiodic_attractors": [
+                    {"name": s.name, "type": s.type, "largest_lyapunov_exponent": s.lyapunov,
+                     "mean_return_time": s.return_time, "state": [float(v) for v in _interface(model, s.x)],
+                     "notes": list(s.notes)} for s in getattr(d, "aperiodic", [])]}
     stats = None
     if bm is not None:
-        stats = {"nodes": bm.n_nodes, "counts": {result.label_name(k): v for k, v in sorted(bm.counts().items())},
+        stats = {"nodes": bm.n_nodes, "nodes_integrated": bm.n_nodes + int(getattr(bm, "rerun", 0)),
+                 "counts": {result.label_name(k): v for k, v in sorted(bm.counts().items())},
                  "elapsed_s": round(bm.elapsed, 6), "nodes_per_second": round(bm.nodes_per_second, 3),
                  "steps_total": int(np.sum(bm.n_steps))}
     return manifest_frame(

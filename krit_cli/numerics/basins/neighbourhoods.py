@@ -16,7 +16,7 @@ Neighbourhoods ("proximity" method in the terms of Datseris & Wagemakers, Chaos 
   (the Poincare section of the paper), found by Newton on the first-return map P in plane
   coordinates (Jacobian of P by central differences; its eigenvalues are the nontrivial Floquet
   multipliers). The neighbourhood on the plane is a sublevel set of the discrete Lyapunov
-  function of the return map (DP^T W DP - W = -I), its level halved from an upper bound (a
+  function of the return map ((DP/s)^T W (DP/s) - W = -I, s = sqrt(max |mu|)), its level halved from an upper bound (a
   quarter of the orbit's size, half the distance to any other crossing of the orbit with the
   plane) until sampled points on shells (1/4 .. 5/4 of it) contract under the sampled return
   map in the W-norm with a transversal flow n.f(x) > 0 (see :func:`disc_radius`); the stop
@@ -217,16 +217,31 @@ def lyapunov_ellipsoid(funcs, xe, p, *, r_max: float, Q=None, safety: float = DE
     eig = np.linalg.eigvals(A)
     if not np.all(eig.real < 0):
         raise ValueError(f"equilibrium is not asymptotically stable (max Re(lambda) = {eig.real.max():.6g})")
-    Qm = np.eye(n) if Q is None else np.asarray(Q, dtype=np.float64)
-    P = solve_continuous_lyapunov(A.T, -Qm)  # A^T P + P A = -Q
-    P = np.ascontiguousarray(0.5 * (P + P.T))
-    wP = np.linalg.eigvalsh(P)
-    if not wP.min() > 0:
-        raise ValueError("Lyapunov matrix P is not positive definite (ill-conditioned linearisation)")
     dirs = _sample_directions(n, n_random, seed)
     radii = np.ascontiguousarray(r_max * np.geomspace(1e-4, 1.0, n_radii))
-    c_star = lyapunov_violation_level(funcs.rhs, xe, p, P, dirs, radii)
-    notes = []
+    candidates = []
+    Qm = np.eye(n) if Q is None else np.asarray(Q, dtype=np.float64)
+    P = solve_continuous_lyapunov(A.T, -Qm)  # A^T P + P A = -Q
+    candidates.append(("A^T P + P A = -Q", np.ascontiguousarray(0.5 * (P + P.T))))
+    if Q is None:
+        Pm = _modal_lyapunov(A)
+        if Pm is not None:
+            candidates.append(("modal: V = |T^-1 d|^2", Pm))
+    best = None
+    for how, P in candidates:
+        wP = np.linalg.eigvalsh(P)
+        if not wP.min() > 0:
+            continue
+        c = lyapunov_violation_level(funcs.rhs, xe, p, P, dirs, radii)
+        c_eff = c if np.isfinite(c) else float(r_max**2 * wP.min())
+        logvol = 0.5 * n * math.log(c_eff) - 0.5 * float(np.sum(np.log(wP)))  # log volume / unit-ball volume
+        if best is None or logvol > best[0]:
+            best = (logvol, how, P, c)
+    if best is None:
+        raise ValueError("Lyapunov matrix P is not positive definite (ill-conditioned linearisation)")
+    _, how, P, c_star = best
+    wP = np.linalg.eigvalsh(P)
+    notes = [f"Lyapunov function: {how} (of {len(candidates)} tried, the largest ellipsoid volume)"]
     if not np.isfinite(c_star):
         c_star = float(r_max**2 * wP.min())  # the largest ellipsoid inside the sampled ball
         notes.append(f"dV/dt < 0 at every sample up to r_max = {r_max:.6g}: ellipsoid capped at that ball")
@@ -245,6 +260,40 @@ def lyapunov_ellipsoid(funcs, xe, p, *, r_max: float, Q=None, safety: float = DE
         notes.append(f"shell check found dV/dt >= 0 at V = {v:.6g} < c = {c:.6g}: level lowered")
         c = safety * v
     return P, float(c), float(c_star), samples, notes
+
+
+def _modal_lyapunov(A, max_cond: float = 1e8):
+    """P = T^-T T^-1 with T the real modal matrix of A (columns: real eigenvectors, and real and
+    imaginary parts of complex pairs, each normalised): in z = T^-1 d the linearisation is block
+    diagonal (sigma_k, or [[sigma, omega], [-omega, sigma]]), so V = |z|^2 has dV/dt = 2 sum
+    sigma_k |z_k|^2 < 0 exactly for the linear part. None when A is (nearly) defective."""
+    w, Vc = np.linalg.eig(A)
+    n = A.shape[0]
+    cols = []
+    used = np.zeros(n, dtype=bool)
+    for k in range(n):
+        if used[k]:
+            continue
+        used[k] = True
+        v = Vc[:, k]
+        if abs(w[k].imag) <= 1e-12 * max(1.0, abs(w[k])):
+            cols.append(v.real / np.linalg.norm(v.real))
+        else:
+            j = next((j for j in range(k + 1, n) if not used[j] and abs(w[j] - np.conj(w[k])) <= 1e-9 * abs(w[k])),
+                     None)
+            if j is None:
+                return None
+            used[j] = True
+            cols.append(v.real / np.linalg.norm(v.real))
+            cols.append(v.imag / np.linalg.norm(v.imag))
+    if len(cols) != n:
+        return None
+    T = np.array(cols).T
+    if not np.linalg.cond(T) < max_cond:
+        return None
+    Ti = np.linalg.inv(T)
+    P = Ti.T @ Ti
+    return np.ascontiguousarray(0.5 * (P + P.T))
 
 
 def _jacobian(funcs, x, p) -> np.ndarray:
@@ -449,9 +498,11 @@ def disc_radius(funcs, orb: OrbitAttractor, p, ig: IntegrationSettings, *, contr
     """Radius of the Euclidean disc on the secant plane used as the orbit's stop region.
 
     Contraction is measured in the norm |u|_W = sqrt(u^T W u) of the discrete Lyapunov
-    equation DP^T W DP - W = -I (plane coordinates u; DP the first-return Jacobian), in which
-    the linearised return map contracts even when it is non-normal: |DP u|_W^2 =
-    |u|_W^2 - |u|^2 <= q_lin^2 |u|_W^2, q_lin = sqrt(1 - 1/lambda_max(W)). The W-ellipsoid
+    equation (DP/s)^T W (DP/s) - W = -I, s = sqrt(max |mu|) (plane coordinates u; DP the first-return Jacobian), in which
+    the linearised return map contracts even when it is non-normal; W is that of the scaled map
+    DP / s, s = sqrt(max |mu|): |DP u|_W^2 = s^2 (|u|_W^2 - |u|^2) <= q_lin^2 |u|_W^2,
+    q_lin = s sqrt(1 - 1/lambda_max(W)) (s = 1: the plain equation, badly conditioned when DP
+    is strongly non-normal). The W-ellipsoid
     level rho is halved until sampled points on shells rho (1/4, 1/2, 3/4, 1, 5/4) (a 25 %
     margin) return with |P(x) - x*|_W <= q |x - x*|_W, q = max(contraction, (1 + q_lin)/2),
     and the flow crosses the plane forwards there (n.f(x) > 0). The disc is the largest
@@ -477,12 +528,17 @@ def disc_radius(funcs, orb: OrbitAttractor, p, ig: IntegrationSettings, *, contr
     if others:
         r_euclid = min(r_euclid, 0.5 * min(others))
         notes.append(f"orbit crosses its secant plane again at distance {min(others):.6g}")
-    W = solve_discrete_lyapunov(orb.DP.T, np.eye(n - 1))
+    # scaled map DP / s, s = sqrt(max |mu|) in (max |mu|, 1): (DP/s)^T W (DP/s) - W = -I gives
+    # |DP u|_W^2 = s^2 (|u|_W^2 - |u|^2) <= s^2 (1 - 1/lambda_max(W)) |u|_W^2, a contraction by
+    # q_lin = s sqrt(1 - 1/lambda_max(W)) < s with a far better conditioned W than s = 1
+    mu_max = float(np.max(np.abs(np.linalg.eigvals(orb.DP))))
+    s_scale = math.sqrt(mu_max) if 0.0 < mu_max < 1.0 else 1.0
+    W = solve_discrete_lyapunov(orb.DP.T / s_scale, np.eye(n - 1))
     W = 0.5 * (W + W.T)
     lam = np.linalg.eigvalsh(W)
     if not (np.all(np.isfinite(lam)) and lam.min() > 0):
         return 0.0, notes + ["discrete Lyapunov equation of the return map not solvable (multiplier on |mu| = 1?)"]
-    q_lin = math.sqrt(max(0.0, 1.0 - 1.0 / lam.max()))
+    q_lin = s_scale * math.sqrt(max(0.0, 1.0 - 1.0 / lam.max()))
     q = max(contraction, 0.5 * (1.0 + q_lin))
     E = orb.basis
     rng = np.random.default_rng(seed)
