@@ -99,6 +99,8 @@ def run(
     out: Optional[Path] = typer.Option(None, "--out", help="output directory (default: output.dir or outputs/<name>)"),
     set_: List[str] = typer.Option([], "--set", help="override a field: dotted.key=value (YAML scalar or list)"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar, no summary"),
+    resume: bool = typer.Option(False, "--resume", help="basin maps: finish an interrupted run from its finished "
+                                "tiles (refused, exit 2, when the inputs changed)"),
 ) -> None:
     """Run a study and write CSV tables, a diagram and a manifest into the output directory."""
     t_start = time.perf_counter()
@@ -120,15 +122,31 @@ def run(
             raise typer.Exit(EXIT_INVALID)
         runner = get_runner(s.kind)
         report = get_report(s.kind)
+        store = _tile_store(loaded, out_dir, resume)
         try:
             result, files, t_run = _compute_and_write(loaded, runner, report, out_dir, study, list(set_), bar,
                                                       t_start, t_loaded)
         except Exception as exc:  # a bug, not a numerical failure: the previous output is untouched
+            from .reports.tiles import ResumeMismatch
+
+            if isinstance(exc, ResumeMismatch):
+                for d in exc.diffs:
+                    _err(f"error: --resume: {d}")
+                _err(f"krit: {s.name}: the inputs differ from those of the finished tiles in {store.root}; "
+                     "not resumed (run without --resume to start afresh)")
+                raise typer.Exit(EXIT_INVALID)
             if os.environ.get("KRIT_DEBUG"):
                 raise
             _err(f"krit: internal error: {type(exc).__name__}: {exc} (set KRIT_DEBUG=1 for the traceback); "
                  f"nothing was written to {out_dir}")
             raise typer.Exit(EXIT_FAILURE)
+    if store is not None:
+        store.finish()
+        if store.note:
+            result.warnings.append(store.note)
+        if store.loaded_tiles:
+            result.warnings.append(f"resumed: {store.loaded_tiles} finished tile(s) loaded, {store.saved_tiles} "
+                                   "computed")
     elapsed = time.perf_counter() - t_start
     for w in result.warnings:
         _err(f"warning: {w}")
@@ -139,6 +157,40 @@ def run(
         raise typer.Exit(EXIT_FAILURE)
     if not quiet:
         _summary(result, out_dir, files, elapsed, t_run - t_loaded)
+
+
+def _tile_store(loaded, out_dir, resume: bool):
+    """The on-disk tile store of a basin map (``loaded.tile_store``, see reports/tiles.py); with
+    --resume, inputs that differ from the stored ones are refused here, before any work. SIGTERM
+    then unwinds like Ctrl-C: the tiles finished so far are already on disk."""
+    if loaded.study.kind != "basin":
+        if resume:
+            _err(f"error: --resume applies to basin studies (this study is kind '{loaded.study.kind}')")
+            raise typer.Exit(EXIT_INVALID)
+        return None
+    import signal
+
+    from .reports.tiles import ResumeMismatch, TileStore, staging_dir, study_inputs
+
+    store = TileStore(staging_dir(out_dir), study_inputs(loaded), resume)
+    try:
+        store.check()
+    except ResumeMismatch as exc:
+        for d in exc.diffs:
+            _err(f"error: --resume: {d}")
+        _err(f"krit: {loaded.study.name}: the inputs differ from those of the finished tiles in {store.root}; "
+             "not resumed (run without --resume to start afresh)")
+        raise typer.Exit(EXIT_INVALID)
+    loaded.tile_store = store
+
+    def _term(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    try:
+        signal.signal(signal.SIGTERM, _term)
+    except ValueError:  # not the main thread (embedded use)
+        pass
+    return store
 
 
 def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded):

@@ -185,7 +185,8 @@ def test_validation_errors_are_located(cli, write_study):
 
 
 def test_shipped_basin_studies_validate(cli):
-    for name in ("basin_pitchfork", "basin_van_der_pol", "basin_rapid_roll", "basin_lorenz", "basin_fighter_wingrock"):
+    for name in ("basin_pitchfork", "basin_van_der_pol", "basin_rapid_roll", "basin_lorenz", "fig10_basins",
+                 "fig11_basins", "fig12_basins", "fig13_basins"):
         r = cli("validate", STUDIES / f"{name}.yaml")
         assert r.exit_code == 0, r.stderr
 

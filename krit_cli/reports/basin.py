@@ -258,6 +258,7 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
     stats = None
     if bm is not None:
         stats = {"nodes": bm.n_nodes, "nodes_integrated": bm.n_nodes + int(getattr(bm, "rerun", 0)),
+                 "tile": int(result.study.execution.tile), "nodes_computed": int(getattr(bm, "computed", bm.n_nodes)),
                  "counts": {result.label_name(k): v for k, v in sorted(bm.counts().items())},
                  "elapsed_s": round(bm.elapsed, 6), "nodes_per_second": round(bm.nodes_per_second, 3),
                  "steps_total": int(np.sum(bm.n_steps))}

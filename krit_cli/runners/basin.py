@@ -69,6 +69,29 @@ def _ig(study):
     return IntegrationSettings(g.method, g.rtol, g.atol, g.bound, g.max_steps)
 
 
+def attractor_fingerprint(model, atts) -> list[str]:
+    """One line per attractor (kind and state to 12 significant digits): a resumed map must be
+    computed against the same attractors as its finished tiles."""
+    out = []
+    for a in atts:
+        x = a.x if a.kind == "equilibrium" else a.point
+        out.append(f"{a.kind} {a.name or ''} " + " ".join(f"{v:.12g}" for v in x))
+    return out
+
+
+def _tile_hook(loaded, model):
+    """``atts -> (done_tiles, on_tile)`` from the tile store the CLI attached to ``loaded``
+    (``loaded.tile_store``: finished tiles on disk, krit run --resume); none: nothing kept."""
+    store = getattr(loaded, "tile_store", None)
+
+    def hook(atts):
+        if store is None:
+            return None, None
+        return store.begin(attractor_fingerprint(model, atts)), store.save
+
+    return hook
+
+
 @register_runner("basin")
 def run(loaded, progress: Progress = no_progress) -> BasinResult:
     """Compute the basin map of a basin study (see module docstring)."""
@@ -123,7 +146,8 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
         atts, bm, disc = B.discover_and_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, samples=d.samples,
                                             equilibrium_seeds=seeds, t_max=study.integration.t_max, ig=ig, ds=ds,
                                             hits=nb.hits, r_max=r_max, safety=nb.safety,
-                                            contraction=nb.contraction, progress=progress)
+                                            contraction=nb.contraction, tile=study.execution.tile,
+                                            tile_hook=_tile_hook(loaded, model), progress=progress)
         result.discovery = disc
         result.warnings += [f"discovery: {msg}" for msg in disc.notes]
         for k, a in enumerate(disc.aperiodic):
@@ -180,8 +204,10 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
 
     if bm is None:
         progress("integrating the grid", 0, n1 * n2)
+        done, on_tile = _tile_hook(loaded, model)(atts)
         bm = B.basin_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, atts, t_max=study.integration.t_max, ig=ig,
-                         hits=nb.hits, progress=progress)
+                         hits=nb.hits, progress=progress, tile=study.execution.tile, done_tiles=done,
+                         on_tile=on_tile)
     result.map = bm
     result.timings["grid"] = bm.elapsed
     if study.discover:

@@ -112,6 +112,15 @@ class NeighbourhoodSpec(Strict):
     hits: PositiveInt = Field(2, description="consecutive secant-disc crossings that mean 'entered an orbit' [count]")
 
 
+class ExecutionSpec(Strict):
+    """Where the nodes are integrated: in tiles, locally (numba threads) or on a Dask cluster."""
+
+    backend: Literal["local"] = Field("local", description="local: numba threads on this machine")
+    tile: PositiveInt = Field(
+        256, description="nodes per tile: the unit of work kept on disk as it finishes (krit run --resume) [count]"
+    )
+
+
 class BasinPlotSpec(Strict):
     title: Optional[str] = Field(None, description="figure title (default: study name)")
     style: Literal["image", "markers"] = Field(
@@ -134,6 +143,7 @@ class BasinStudy(StudyBase):
     neighbourhoods: NeighbourhoodSpec = Field(default_factory=NeighbourhoodSpec)
     newton_tol: PositiveFloat = Field(1e-10, description="Newton tolerance on ||f||_inf [internal units of dx/dt]")
     plot: BasinPlotSpec = Field(default_factory=BasinPlotSpec)
+    execution: ExecutionSpec = Field(default_factory=ExecutionSpec)
 
     @field_validator("attractors", mode="before")
     @classmethod

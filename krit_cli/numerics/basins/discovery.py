@@ -422,13 +422,16 @@ def _spread(X, k: int) -> np.ndarray:
 def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, samples=(8, 8), equilibrium_seeds=(),
                      known=(), t_max: float, ig: IntegrationSettings | None = None,
                      ds: DiscoverySettings | None = None, hits: int = DEFAULT_HITS, r_max: float = 1.0,
-                     safety: float = DEFAULT_SAFETY, contraction: float = DEFAULT_CONTRACTION, progress=None):
+                     safety: float = DEFAULT_SAFETY, contraction: float = DEFAULT_CONTRACTION, tile: int = 256,
+                     tile_hook=None, progress=None):
     """``attractors: auto`` end to end: discovery on a ``samples`` sub-grid (Newton from the seeds,
     recurrence from unresolved end states), the map of the n1 x n2 grid, then
     :func:`resolve_unresolved` on the map's own unresolved nodes.
 
     Returns (attractors, BasinMap, Discovery); ``BasinMap.rerun`` counts the nodes integrated
-    again after a late discovery."""
+    again after a late discovery. ``tile_hook(attractors) -> (done_tiles, on_tile)``, called
+    once the attractors of the map are known, supplies the tiles of a resumed run and the
+    callback that keeps each finished tile (see :func:`.maps.basin_map`)."""
     from .maps import basin_map
 
     ig = ig or IntegrationSettings()
@@ -439,7 +442,9 @@ def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, sam
     disc = discover_attractors(funcs, p, Xs, known=known, equilibrium_seeds=equilibrium_seeds, r_max=r_max, ig=ig,
                                ds=ds, hits=hits, safety=safety, contraction=contraction, progress=progress)
     atts = disc.attractors
-    bm = basin_map(funcs, p, plane, u_range, v_range, n1, n2, atts, t_max=t_max, ig=ig, hits=hits, progress=progress)
+    done_tiles, on_tile = tile_hook(atts) if tile_hook is not None else (None, None)
+    bm = basin_map(funcs, p, plane, u_range, v_range, n1, n2, atts, t_max=t_max, ig=ig, hits=hits, progress=progress,
+                   tile=tile, done_tiles=done_tiles, on_tile=on_tile)
     _, _, X0 = plane.grid(u_range, v_range, n1, n2)
     atts, lab, t_end, x_end, late, rerun = resolve_unresolved(
         funcs, p, X0, bm.labels, bm.t_end, atts, t_max=t_max, ig=ig, ds=ds, hits=hits, r_max=r_max, safety=safety,

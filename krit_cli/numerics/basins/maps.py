@@ -57,6 +57,7 @@ class BasinMap:
     n_steps: np.ndarray
     elapsed: float
     rerun: int = 0  # nodes integrated again after a late discovery (discovery.resolve_unresolved)
+    computed: int = 0  # nodes integrated in this run (fewer than n_nodes when tiles were resumed)
 
     @property
     def n_nodes(self) -> int:
@@ -78,38 +79,59 @@ class BasinMap:
         return self.n_nodes / self.elapsed if self.elapsed > 0 else float("inf")
 
 
+TILE_FIELDS = ("t_end", "status", "label", "x_end", "n_steps")
+
+
+def tile_ranges(N: int, tile: int) -> list[tuple[int, int]]:
+    """Node ranges [a, b) of the tiles of a map of N nodes (node order k = j n1 + i)."""
+    tile = max(1, int(tile))
+    return [(a, min(N, a + tile)) for a in range(0, N, tile)]
+
+
+def integrate_tile(funcs, X0, p, stops, t_max: float, ig: IntegrationSettings) -> dict:
+    """One tile of nodes integrated until each enters a neighbourhood: the arrays of
+    ``TILE_FIELDS``. Each node's result does not depend on the other nodes of its tile (the
+    ensemble integrates the rows independently), so any tiling gives the same map."""
+    ens = _it.integrate_ensemble(funcs, X0, p, float(t_max), method=ig.method, rtol=ig.rtol, atol=ig.atol,
+                                 bound=ig.bound, max_steps=ig.max_steps, stop=stops)
+    return {"t_end": ens.t, "status": ens.status, "label": labels_from_ensemble(ens), "x_end": ens.x,
+            "n_steps": ens.n_steps}
+
+
 def basin_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: int, attractors, *, t_max: float,
               ig: IntegrationSettings | None = None, hits: int = DEFAULT_HITS, progress=None,
-              block: int = 4096) -> BasinMap:
+              tile: int = 256, done_tiles=None, on_tile=None) -> BasinMap:
     """Integrate every node of the n1 x n2 grid until it enters a neighbourhood (see module doc).
 
-    Nodes go to the parallel ensemble integrator in blocks of ``block`` (``progress(stage,
-    done, total)`` is called after each block)."""
+    The nodes go to the parallel ensemble integrator in tiles of ``tile`` nodes (see
+    :func:`tile_ranges`). ``done_tiles`` {tile index: arrays of TILE_FIELDS} are taken as they
+    are (a resumed run); ``on_tile(index, arrays)`` is called after each computed tile (the
+    caller keeps it, e.g. on disk: no I/O here); ``progress(stage, done, total)`` after each
+    tile. ``BasinMap.elapsed`` counts the computed tiles only."""
     ig = ig or IntegrationSettings()
     u, v, X0 = plane.grid(u_range, v_range, n1, n2)
     N = X0.shape[0]
     p = np.ascontiguousarray(p, dtype=np.float64)
     stops = stop_set(attractors, hits) if attractors else None
-    t_end = np.empty(N)
-    status = np.empty(N, dtype=np.int64)
-    lab = np.empty(N, dtype=np.int64)
-    x_end = np.empty_like(X0)
-    steps = np.empty(N, dtype=np.int64)
+    out = {"t_end": np.empty(N), "status": np.empty(N, dtype=np.int64), "label": np.empty(N, dtype=np.int64),
+           "x_end": np.empty_like(X0), "n_steps": np.empty(N, dtype=np.int64)}
+    done_tiles = done_tiles or {}
     t0 = time.perf_counter()
-    for a in range(0, N, block):
-        b = min(N, a + block)
-        ens = _it.integrate_ensemble(funcs, X0[a:b], p, float(t_max), method=ig.method, rtol=ig.rtol, atol=ig.atol,
-                                     bound=ig.bound, max_steps=ig.max_steps, stop=stops)
-        t_end[a:b] = ens.t
-        status[a:b] = ens.status
-        lab[a:b] = labels_from_ensemble(ens)
-        x_end[a:b] = ens.x
-        steps[a:b] = ens.n_steps
+    computed = 0
+    for k, (a, b) in enumerate(tile_ranges(N, tile)):
+        res = done_tiles.get(k)
+        if res is None:
+            res = integrate_tile(funcs, X0[a:b], p, stops, t_max, ig)
+            computed += b - a
+            if on_tile is not None:
+                on_tile(k, res)
+        for key in TILE_FIELDS:
+            out[key][a:b] = res[key]
         if progress:
             progress("integrating the grid", b, N)
     elapsed = time.perf_counter() - t0
     shape = (len(v), len(u))
-    return BasinMap(u, v, lab.reshape(shape), t_end.reshape(shape), status.reshape(shape), x_end,
-                    steps.reshape(shape), elapsed)
-
-
+    bm = BasinMap(u, v, out["label"].reshape(shape), out["t_end"].reshape(shape), out["status"].reshape(shape),
+                  out["x_end"], out["n_steps"].reshape(shape), elapsed)
+    bm.computed = computed
+    return bm

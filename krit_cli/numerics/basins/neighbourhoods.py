@@ -241,7 +241,8 @@ def lyapunov_ellipsoid(funcs, xe, p, *, r_max: float, Q=None, safety: float = DE
         raise ValueError("Lyapunov matrix P is not positive definite (ill-conditioned linearisation)")
     _, how, P, c_star = best
     wP = np.linalg.eigvalsh(P)
-    notes = [f"Lyapunov function: {how} (of {len(candidates)} tried, the largest ellipsoid volume)"]
+    notes = [] if how == candidates[0][0] else [f"Lyapunov function: {how} (larger ellipsoid volume than "
+                                                 f"{candidates[0][0]})"]
     if not np.isfinite(c_star):
         c_star = float(r_max**2 * wP.min())  # the largest ellipsoid inside the sampled ball
         notes.append(f"dV/dt < 0 at every sample up to r_max = {r_max:.6g}: ellipsoid capped at that ball")

@@ -1,0 +1,140 @@
+"""Finished tiles of a basin map kept on disk, so that an interrupted run (Ctrl-C, SIGTERM, a
+kill, a crash) loses nothing: ``krit run STUDY --resume`` loads them and integrates only the
+missing tiles; the result equals an uninterrupted run (each node's integration does not depend
+on the other nodes, see :func:`krit_cli.numerics.basins.maps.integrate_tile`).
+
+The staging area is the directory ``.<output name>.tiles`` next to the output directory:
+``inputs.json`` (what the map depends on: the validated study without its output and plot
+blocks, the model, the krit version, then the attractors of the map) and one
+``tile_<k>.npz`` per finished tile, each written to a temporary name and renamed (a tile is
+either complete or absent). The area is removed once the report is written.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+INPUTS = "inputs.json"
+
+
+class ResumeMismatch(Exception):
+    """The inputs of a resumed run differ from those of its finished tiles (exit status 2)."""
+
+    def __init__(self, diffs: list[str]):
+        self.diffs = diffs
+        super().__init__("; ".join(diffs))
+
+
+def staging_dir(out_dir) -> Path:
+    out_dir = Path(out_dir)
+    return out_dir.parent / f".{out_dir.name}.tiles"
+
+
+def study_inputs(loaded) -> dict:
+    """What a basin map depends on (JSON-able): the validated study without output and plot."""
+    from .. import __version__
+
+    data = loaded.study.model_dump(mode="json", exclude={"output", "plot", "description", "name"})
+    return {"krit": __version__, "model": loaded.model.name, "study": data}
+
+
+def _flatten(d, prefix="") -> dict:
+    if isinstance(d, dict):
+        out = {}
+        for k, v in d.items():
+            out.update(_flatten(v, f"{prefix}.{k}" if prefix else str(k)))
+        return out
+    return {prefix: d}
+
+
+def differences(old: dict, new: dict) -> list[str]:
+    """'key: old -> new' for every differing leaf (dotted keys)."""
+    a, b = _flatten(old), _flatten(new)
+    out = []
+    for k in sorted(set(a) | set(b)):
+        if a.get(k, "<absent>") != b.get(k, "<absent>"):
+            out.append(f"{k}: {json.dumps(a.get(k, '<absent>'))} -> {json.dumps(b.get(k, '<absent>'))}")
+    return out
+
+
+class TileStore:
+    """Tiles of one map on disk (see module docstring). ``resume=False`` starts afresh."""
+
+    def __init__(self, root, inputs: dict, resume: bool):
+        self.root = Path(root)
+        self.inputs = inputs
+        self.resume = resume
+        self.loaded_tiles = 0
+        self.saved_tiles = 0
+        self.note = ""
+
+    def check(self) -> None:
+        """Before any work: with --resume, the study inputs must equal the stored ones."""
+        path = self.root / INPUTS
+        if not self.resume:
+            return
+        if not path.exists():
+            self.note = f"--resume: no finished tiles in {self.root}; computing the whole map"
+            return
+        old = json.loads(path.read_text())
+        diffs = differences(old.get("inputs", {}), self.inputs)
+        if diffs:
+            raise ResumeMismatch(diffs)
+
+    def begin(self, attractors: list[str]) -> dict:
+        """Attractors known: the finished tiles {k: arrays} of a resumed run, or {} after
+        clearing the area; refuses (ResumeMismatch) when the attractors differ."""
+        path = self.root / INPUTS
+        record = {"inputs": self.inputs, "attractors": attractors}
+        if self.resume and path.exists():
+            old = json.loads(path.read_text())
+            diffs = differences({"inputs": old.get("inputs", {})}, {"inputs": self.inputs})
+            if old.get("attractors") != attractors:
+                diffs.append(f"attractors: {json.dumps(old.get('attractors'))} -> {json.dumps(attractors)}")
+            if diffs:
+                raise ResumeMismatch(diffs)
+            done = {}
+            for f in sorted(self.root.glob("tile_*.npz")):
+                with np.load(f) as z:
+                    done[int(f.stem.split("_")[1])] = {k: z[k].copy() for k in z.files}
+            self.loaded_tiles = len(done)
+            return done
+        if self.root.exists():
+            shutil.rmtree(self.root)
+        self.root.mkdir(parents=True)
+        _write_atomic(path, json.dumps(record, indent=1).encode())
+        return {}
+
+    def save(self, k: int, arrays: dict) -> None:
+        import io
+
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        _write_atomic(self.root / f"tile_{k:06d}.npz", buf.getvalue())
+        self.saved_tiles += 1
+
+    def finish(self) -> None:
+        """The report is written: the tiles are no longer needed."""
+        shutil.rmtree(self.root, ignore_errors=True)
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
