@@ -147,3 +147,34 @@ def test_lorenz_reported_chaotic_with_its_lyapunov_exponent():
     assert att is not None and att.kind == "aperiodic", msg
     assert att.type == "chaotic"
     assert abs(att.lyapunov - 0.9056) < 0.08  # 200 s of Benettin: a few per cent
+
+
+def test_refined_polar_map_resolves_r_equals_one_with_few_nodes():
+    """Coarse 9 x 9 on [-3, 3]^2, 4 levels (finest lattice 129 x 129, cell 3/64): every integrated
+    node farther than one finest cell from r = 1 is right, the filled picture is right farther
+    than one coarse cell diagonal, and far fewer nodes are integrated than the 129^2 lattice."""
+    from krit_cli.numerics.basins.refine import NOT_INTEGRATED, refined_map
+
+    plane = B.SectionPlane.axes([0.0, 0.0], 0, 1)
+    atts, _, _ = D.discover_and_map(POLAR, np.zeros(1), plane, (-3.0, 3.0), (-3.0, 3.0), 5, 5, samples=(2, 2),
+                                    t_max=60.0, ig=IG, r_max=1.5)
+    ie = next(k for k, a in enumerate(atts) if a.kind == "equilibrium")
+    io = 1 - ie
+    rm = refined_map(POLAR, np.zeros(1), plane, (-3.0, 3.0), (-3.0, 3.0), 9, 9, 4, atts, t_max=60.0, ig=IG)
+    assert rm.labels.shape == (129, 129) and abs(rm.finest_cell[0] - 6.0 / 128) < 1e-15
+    U, V = np.meshgrid(rm.u, rm.v)
+    r = np.hypot(U, V)
+    want = np.where(r < 1.0, ie, io)
+    h = math.hypot(*rm.finest_cell)
+    integ = rm.integrated
+    far = np.abs(r - 1.0) > h
+    assert np.all(rm.labels[integ & far] == want[integ & far])
+    assert np.all(rm.labels[~integ] == NOT_INTEGRATED)
+    # the boundary is resolved: integrated nodes on both sides within two finest cells of r = 1
+    near = np.abs(r - 1.0) < 2 * h
+    assert np.sum(integ & near & (r < 1)) > 50 and np.sum(integ & near & (r > 1)) > 50
+    coarse_diag = math.hypot(6.0 / 8, 6.0 / 8)
+    farc = np.abs(r - 1.0) > coarse_diag
+    assert np.all(rm.filled[farc] == want[farc])
+    assert rm.n_integrated < 0.25 * 129 * 129, rm.n_integrated
+    assert sum(rm.nodes_per_level) == rm.n_integrated
