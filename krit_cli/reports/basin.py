@@ -74,14 +74,19 @@ def basin_table(result):
     ix, iy = result.axes
     qx, qy = model.states[ix], model.states[iy]
     header = ["i", "j", qx.label(), qy.label(), "label", "attractor", "t_end [s]", "status"]
+    level = getattr(bm, "level", None)
+    if level is not None:  # a refined map: the integrated nodes of the finest lattice, with their level
+        header.append("level")
     rows = []
     ux = to_interface(bm.u, qx.unit)
     vy = to_interface(bm.v, qy.unit)
     for j in range(len(bm.v)):
         for i in range(len(bm.u)):
+            if level is not None and level[j, i] < 0:
+                continue
             lab = int(bm.labels[j, i])
             rows.append([i, j, _num(ux[i]), _num(vy[j]), lab, result.label_name(lab), _num(bm.t_end[j, i]),
-                         _status_name(bm.status[j, i])])
+                         _status_name(bm.status[j, i])] + ([int(level[j, i])] if level is not None else []))
     return header, rows
 
 
@@ -152,7 +157,8 @@ def basin_figure(result) -> dict[str, bytes]:
         colours = [SPECIAL_STYLE[-3][0], SPECIAL_STYLE[-2][0], SPECIAL_STYLE[-1][0]]
         colours += [ATTRACTOR_COLORS[k % len(ATTRACTOR_COLORS)] for k in range(K)]
         cmap = ListedColormap(colours)
-        idx = bm.labels + 3
+        shown = getattr(bm, "filled", bm.labels)  # refined maps: uniform cells filled from their corners
+        idx = np.where(shown >= -3, shown, -1) + 3
         ax.pcolormesh(ux, vy, idx, cmap=cmap, vmin=-0.5, vmax=len(colours) - 0.5, shading="nearest")
         for k, a in enumerate(result.attractors):
             handles.append(Patch(facecolor=colours[k + 3], edgecolor="0.4", label=text(k, f"{a.name} ({a.kind})")))
@@ -225,6 +231,15 @@ def basin_figure(result) -> dict[str, bytes]:
     return render(fig, study.output.formats, study.output.dpi)
 
 
+def _cell_interface(result):
+    """Finest cell (du, dv) in interface units."""
+    model, bm = result.model, result.map
+    ix, iy = result.axes
+    du = to_interface(bm.u[1], model.states[ix].unit) - to_interface(bm.u[0], model.states[ix].unit)
+    dv = to_interface(bm.v[1], model.states[iy].unit) - to_interface(bm.v[0], model.states[iy].unit)
+    return du, dv
+
+
 def manifest(result, meta: dict, files: list[str]) -> dict:
     model, bm = result.model, result.map
     p = result.p
@@ -262,6 +277,13 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
                  "counts": {result.label_name(k): v for k, v in sorted(bm.counts().items())},
                  "elapsed_s": round(bm.elapsed, 6), "nodes_per_second": round(bm.nodes_per_second, 3),
                  "steps_total": int(np.sum(bm.n_steps))}
+        if getattr(bm, "level", None) is not None:
+            stats.update(refinement={"levels": bm.levels, "coarse_grid": list(bm.coarse),
+                                     "finest_lattice": [len(bm.u), len(bm.v)],
+                                     "finest_cell": [float(v) for v in _cell_interface(result)],
+                                     "nodes_per_level": list(bm.nodes_per_level),
+                                     "fractions": "area fractions of the lattice, uniform cells filled from "
+                                                  "their integrated corners"})
     return manifest_frame(
         result, model, p, meta, files,
         section={"axes": [model.states[i].name for i in result.axes],

@@ -45,7 +45,13 @@ class BasinResult(StudyResult):
         c = self.map.counts()
         parts = [f"{self.attractors[k].name}: {v}" for k, v in sorted(c.items()) if k >= 0]
         parts += [f"{self.label_name(k)}: {v}" for k, v in sorted(c.items()) if k < 0]
-        return (f"{self.map.n_nodes} nodes, {len(self.attractors)} attractor(s) ({', '.join(parts)}), "
+        ref = ""
+        if getattr(self.map, "level", None) is not None:
+            du, dv = self.map.finest_cell
+            qx, qy = self.model.states[self.axes[0]], self.model.states[self.axes[1]]
+            ref = (f" (refined: {len(self.map.u)} x {len(self.map.v)} lattice, finest cell "
+                   f"{to_interface(du, qx.unit):.4g} x {to_interface(dv, qy.unit):.4g})")
+        return (f"{self.map.n_nodes} nodes integrated{ref}, {len(self.attractors)} attractor(s) ({', '.join(parts)}), "
                 f"{self.map.nodes_per_second:.0f} nodes/s")
 
 
@@ -67,6 +73,38 @@ def _ig(study):
 
     g = study.integration
     return IntegrationSettings(g.method, g.rtol, g.atol, g.bound, g.max_steps)
+
+
+def _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, ds, r_max, disc, progress):
+    """Refined map (section.refine); with discovery (``ds``), attractors found from the
+    unresolved integrated nodes are added and those nodes integrated again."""
+    from ..numerics.basins import discovery as D
+    from ..numerics.basins.refine import refined_map
+
+    nb = study.neighbourhoods
+    n1, n2 = s.resolution
+    rm = refined_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, s.refine.levels, atts,
+                     t_max=study.integration.t_max, ig=ig, hits=nb.hits, min_nodes=s.refine.min_nodes,
+                     tile=study.execution.tile, progress=progress)
+    if ds is not None:
+        J, I = np.nonzero(rm.integrated)
+        X0 = np.ascontiguousarray(plane.point(rm.u[I], rm.v[J]))
+        flat_status = rm.status[J, I].copy()
+        flat_steps = rm.n_steps[J, I].copy()
+        atts, lab, t_end, _, late, rerun = D.resolve_unresolved(
+            model.funcs, p, X0, rm.labels[J, I], rm.t_end[J, I], atts, t_max=study.integration.t_max, ig=ig, ds=ds,
+            hits=nb.hits, r_max=r_max, safety=nb.safety, contraction=nb.contraction, x_end=X0.copy(),
+            status=flat_status, n_steps=flat_steps, known_sets=disc.aperiodic, progress=progress)
+        if rerun:
+            from ..numerics.basins.refine import _fill
+
+            rm.labels[J, I], rm.t_end[J, I], rm.status[J, I], rm.n_steps[J, I] = lab, t_end, flat_status, flat_steps
+            rm.filled = _fill(rm.labels, rm.level, rm.levels, n1, n2)
+            rm.rerun = rerun
+        disc.attractors = atts
+        disc.notes += [f"from the map's unresolved nodes: {m}" for m in late.notes]
+        disc.aperiodic += [a for a in late.aperiodic if not any(a is b for b in disc.aperiodic)]
+    return atts, rm
 
 
 def attractor_fingerprint(model, atts) -> list[str]:
@@ -135,7 +173,20 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
     n1, n2 = s.resolution
 
     bm = None
-    if study.discover:
+    refine = s.refine.levels > 0
+    if study.discover and refine:
+        d = study.discovery
+        seeds = [center.copy()] + ([ref] if ref is not None else []) + [model.state_vector(sd) for sd in d.seeds]
+        ds = B.DiscoverySettings(t_transient=d.t_transient, t_window=d.t_window, recurrence_tol=d.recurrence_tol,
+                                 max_candidates=d.max_candidates)
+        _, _, Xs = plane.grid(u_rng, v_rng, min(d.samples[0], n1), min(d.samples[1], n2))
+        disc = B.discover_attractors(model.funcs, p, Xs, equilibrium_seeds=seeds, r_max=r_max, ig=ig, ds=ds,
+                                     hits=nb.hits, safety=nb.safety, contraction=nb.contraction, progress=progress)
+        atts, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, disc.attractors, ig, ds, r_max, disc,
+                                progress)
+        result.discovery = disc
+        result.warnings += [f"discovery: {msg}" for msg in disc.notes]
+    elif study.discover:
         d = study.discovery
         seeds = [center.copy()]
         if ref is not None:
@@ -202,6 +253,8 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
     if not atts:
         result.failures.append("no stable attractor found or given: no node can be resolved")
 
+    if bm is None and refine:
+        _, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, None, r_max, None, progress)
     if bm is None:
         progress("integrating the grid", 0, n1 * n2)
         done, on_tile = _tile_hook(loaded, model)(atts)

@@ -30,6 +30,17 @@ def _auto_or_list(schema: dict) -> None:
     schema["default"] = "auto"
 
 
+class RefineSpec(Strict):
+    """Adaptive refinement (krit_cli.numerics.basins.refine): the section's resolution is the
+    coarse grid; cells with differing corner labels (or next to a small domain) are halved
+    ``levels`` times, so the finest cell is (range / (N - 1)) / 2^levels."""
+
+    levels: int = Field(0, ge=0, le=8, description="halvings of the coarse cells; 0: a plain uniform grid [count]")
+    min_nodes: PositiveInt = Field(
+        8, description="an attractor reached by fewer integrated nodes has all its cells refined [count]"
+    )
+
+
 class SectionSpec(Strict):
     """The plane P2: centre point, the two state axes, their ranges and the grid resolution."""
 
@@ -48,6 +59,7 @@ class SectionSpec(Strict):
         description="state -> guess of an equilibrium [interface units], Newton-solved; its values fill the "
         "states not listed in `center`",
     )
+    refine: RefineSpec = Field(default_factory=RefineSpec)
 
 
 class AttractorSpec(Strict):
@@ -180,6 +192,11 @@ class BasinStudy(StudyBase):
         for k, nk in enumerate((n1, n2)):
             if not 2 <= nk <= MAX_PER_AXIS:
                 errors.append((("section", "resolution", k), f"expected 2 <= N <= {MAX_PER_AXIS}, found {nk}"))
+        lv = s.refine.levels
+        for k, nk in enumerate((n1, n2)):
+            if lv and (nk - 1) * 2**lv + 1 > 4 * MAX_PER_AXIS:
+                errors.append((("section", "refine", "levels"), f"finest lattice of {(nk - 1) * 2**lv + 1} nodes "
+                               f"along axis {k + 1} exceeds {4 * MAX_PER_AXIS}"))
         if n1 * n2 > MAX_NODES:
             errors.append((("section", "resolution"), f"{n1} x {n2} = {n1 * n2} nodes exceed the limit {MAX_NODES}"))
         for block in ("center", "reference_equilibrium"):
