@@ -18,7 +18,8 @@ parameters:
 section:
   axes: [p, beta]
   ranges: {p: [-60.0, 60.0], beta: [-20.0, 20.0]}
-  resolution: [40, 40]
+  resolution: [33, 33]  # coarse grid; 3 levels of refinement: the 257 x 257 lattice of a 256 x 256 grid
+  refine: {levels: 3, min_nodes: 8}
   reference_equilibrium: {alpha: 30.0, theta: 10.0, phi_s: -24.0}
 attractors: auto
 discovery:
@@ -33,4 +34,4 @@ integration:
   bound: 1.0e6  # |state| limit in internal units: thrust T is about 4e4 N
 plot:
   title: "Figure 12: closed loop, phi_s = -24 deg, K_beta = 1.4, K_omega = 9: domains of attraction in (p, beta)"
-  style: markers
+  style: image  # filled lattice for the fine map; style: markers for the paper's symbols

@@ -84,11 +84,18 @@ def test_section_plane_axes_and_directions():
 
 # ------------------------------------------------------------------------------- Lyapunov ellipsoids
 def test_lyapunov_level_bistable_closed_form():
+    """Q = I: P = diag(1/4, 1/2), c* = 1/4. Modal (the default's second candidate): T = I, P = I,
+    dV/dt = -2 d1^2 (1 + d1)(2 + d1) - 2 d2^2, first zero at d = (-1, 0): c* = 1, an ellipsoid of
+    larger volume (c / sqrt(det P) = 1 against 0.25 sqrt(8) = 0.71), so the default takes it."""
     att, msg = B.equilibrium_attractor(BIST, [0.9, 0.1], np.zeros(1), r_max=3.0)
     assert msg == "" and np.allclose(att.x, [1.0, 0.0], atol=1e-12)
-    assert np.allclose(att.P, np.diag([0.25, 0.5]), atol=1e-12)
-    assert att.level_unsafe == pytest.approx(0.25, rel=1e-7)  # c* = V(-1, 0)
-    assert att.level == pytest.approx(0.125, rel=1e-7)  # safety 0.5
+    assert np.allclose(att.P, np.eye(2), atol=1e-12)
+    assert att.level_unsafe == pytest.approx(1.0, rel=1e-7)  # c* = V(-1, 0)
+    assert att.level == pytest.approx(0.5, rel=1e-7)  # safety 0.5
+    P, c, c_star, _, _ = B.lyapunov_ellipsoid(BIST, att.x, np.zeros(1), r_max=3.0, Q=np.eye(2))
+    assert np.allclose(P, np.diag([0.25, 0.5]), atol=1e-12)
+    assert c_star == pytest.approx(0.25, rel=1e-7)
+    assert c == pytest.approx(0.125, rel=1e-7)
 
 
 @pytest.mark.parametrize("a", [0.25, 0.02])

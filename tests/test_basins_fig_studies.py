@@ -43,7 +43,8 @@ def fig_run(tmp_path_factory):
         if fig not in done:
             out = root / f"fig{fig}"
             r = CliRunner().invoke(app, ["run", str(STUDIES / f"fig{fig}_basins.yaml"), "--out", str(out), "--quiet",
-                                         "--set", "section.resolution=[6, 6]", "--set", "discovery.samples=[6, 6]"])
+                                         "--set", "section.resolution=[6, 6]", "--set", "discovery.samples=[6, 6]",
+                                         "--set", "section.refine.levels=0", "--set", "plot.style=markers"])
             if r.exception is not None and not isinstance(r.exception, SystemExit):
                 raise r.exception
             done[fig] = (json.loads((out / "manifest.json").read_text()), r.exit_code)
@@ -85,3 +86,21 @@ def test_fig_basins_find_exactly_the_papers_attractors(fig_run, fig):
     assert abs(sum(a["fraction"] for a in atts) - 1.0) < 1e-12
     if large is not None:
         assert next(a for a in atts if a is orbs[-1])["fraction"] > 0.5  # the large orbit attracts most
+
+
+def test_fig13_refinement_resolves_the_small_equilibrium_domain(tmp_path, cli):
+    """Coarse 5 x 5 (the stable equilibrium at the centre node is its only node: a small domain),
+    2 levels: the cells around it are refined, so its domain gets several integrated nodes, every
+    one of them a node that entered its Lyapunov ellipsoid by integration."""
+    out = tmp_path / "fig13r"
+    r = cli("run", STUDIES / "fig13_basins.yaml", "--out", out, "--quiet", "--set", "section.resolution=[5, 5]",
+            "--set", "discovery.samples=[5, 5]", "--set", "section.refine.levels=2")
+    man = json.loads((out / "manifest.json").read_text())
+    ref = man["map"]["refinement"]
+    assert ref["finest_lattice"] == [17, 17] and ref["nodes_per_level"][0] == 25
+    eq = next(a for a in man["attractors"] if a["kind"] == "equilibrium")
+    assert eq["nodes"] >= 10, man["map"]["counts"]  # 21 measured; 1 on the coarse grid
+    assert [a["kind"] for a in man["attractors"]] == ["equilibrium", "orbit"]
+    rows = (out / "basin.csv").read_text().splitlines()
+    assert len(rows) - 1 == man["map"]["nodes"] < 17 * 17
+    assert r.exit_code == 0, r.output

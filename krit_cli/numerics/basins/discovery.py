@@ -49,7 +49,7 @@ class DiscoverySettings:
     orbit_dist_rel_tol: float = 1e-2
     t_lyapunov: float = 200.0  # length of the largest-Lyapunov-exponent run [s]
     chaos_threshold: float = 0.05  # lambda_1 x mean return time above which the set is chaotic [-]
-    set_dist_rel_tol: float = 0.05  # a candidate whose motion fills a known set's box to this fraction of its extent is that set
+    set_dist_rel_tol: float = 0.05  # same set: the motion's box agrees to this fraction of the set's extent
 
 
 @dataclass

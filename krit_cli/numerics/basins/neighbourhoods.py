@@ -16,8 +16,8 @@ Neighbourhoods ("proximity" method in the terms of Datseris & Wagemakers, Chaos 
   (the Poincare section of the paper), found by Newton on the first-return map P in plane
   coordinates (Jacobian of P by central differences; its eigenvalues are the nontrivial Floquet
   multipliers). The neighbourhood on the plane is a sublevel set of the discrete Lyapunov
-  function of the return map ((DP/s)^T W (DP/s) - W = -I, s = sqrt(max |mu|)), its level halved from an upper bound (a
-  quarter of the orbit's size, half the distance to any other crossing of the orbit with the
+  function of the return map ((DP/s)^T W (DP/s) - W = -I, s = sqrt(max |mu|)), its level
+  halved from an upper bound (a quarter of the orbit's size, half the distance to any other crossing of the orbit with the
   plane) until sampled points on shells (1/4 .. 5/4 of it) contract under the sampled return
   map in the W-norm with a transversal flow n.f(x) > 0 (see :func:`disc_radius`); the stop
   disc is the largest Euclidean disc inside it. A trajectory has entered the orbit's neighbourhood after
@@ -499,7 +499,8 @@ def disc_radius(funcs, orb: OrbitAttractor, p, ig: IntegrationSettings, *, contr
     """Radius of the Euclidean disc on the secant plane used as the orbit's stop region.
 
     Contraction is measured in the norm |u|_W = sqrt(u^T W u) of the discrete Lyapunov
-    equation (DP/s)^T W (DP/s) - W = -I, s = sqrt(max |mu|) (plane coordinates u; DP the first-return Jacobian), in which
+    equation (DP/s)^T W (DP/s) - W = -I, s = sqrt(max |mu|) (plane coordinates u; DP the
+    first-return Jacobian), in which
     the linearised return map contracts even when it is non-normal; W is that of the scaled map
     DP / s, s = sqrt(max |mu|): |DP u|_W^2 = s^2 (|u|_W^2 - |u|^2) <= q_lin^2 |u|_W^2,
     q_lin = s sqrt(1 - 1/lambda_max(W)) (s = 1: the plain equation, badly conditioned when DP
