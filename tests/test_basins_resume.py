@@ -55,8 +55,11 @@ def test_killed_run_resumes_to_the_uninterrupted_map(cli, tmp_path):
     r = cli("run", STUDIES / "basin_lorenz.yaml", "--out", part, "--quiet", *SETS, "--resume")
     assert r.exit_code == 0, r.output
     assert f"resumed: {kept} finished tile(s) loaded, {N_TILES - kept} computed" in r.output
+    assert "resumed: the attractor discovery of the interrupted run was reused" in r.output
     assert (part / "basin.csv").read_bytes() == (full / "basin.csv").read_bytes()
     assert (part / "attractors.csv").read_bytes() == (full / "attractors.csv").read_bytes()
+    mf, mp = (json.loads((d / "manifest.json").read_text()) for d in (full, part))
+    assert mf["attractors"] == mp["attractors"] and mf["discovery"]["notes"] == mp["discovery"]["notes"]
     m = json.loads((part / "manifest.json").read_text())
     assert m["map"]["nodes_computed"] == (N_TILES - kept) * 16
     assert not (tmp_path / ".part.tiles").exists()

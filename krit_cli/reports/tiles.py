@@ -6,7 +6,8 @@ on the other nodes, see :func:`krit_cli.numerics.basins.maps.integrate_tile`).
 The staging area is the directory ``.<output name>.tiles`` next to the output directory:
 ``inputs.json`` (what the map depends on: the validated study without its output and plot
 blocks, the model, the krit version, then the attractors of the map) and one
-``tile_<k>.npz`` per finished tile, each written to a temporary name and renamed (a tile is
+``tile_<k>.npz`` per finished tile (and ``discovery.pickle``, the attractors found before the
+map, so that a resumed run does not repeat the discovery), each written to a temporary name and renamed (a tile is
 either complete or absent). The area is removed once the report is written.
 """
 
@@ -21,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 INPUTS = "inputs.json"
+DISCOVERY = "discovery.pickle"
 
 
 class ResumeMismatch(Exception):
@@ -110,6 +112,26 @@ class TileStore:
         self.root.mkdir(parents=True)
         _write_atomic(path, json.dumps(record, indent=1).encode())
         return {}
+
+    def keep_discovery(self, disc) -> None:
+        """The sub-grid discovery of this run (pickled: attractors with their neighbourhoods), so
+        that a resumed run need not repeat it (it is deterministic for equal inputs)."""
+        import pickle
+
+        path = self.root / DISCOVERY
+        if not path.exists():
+            _write_atomic(path, pickle.dumps(disc))
+
+    def cached_discovery(self):
+        """The discovery kept by the interrupted run, when resuming with equal inputs (checked
+        before any work by :meth:`check`); None otherwise."""
+        import pickle
+
+        path = self.root / DISCOVERY
+        if not (self.resume and path.exists()):
+            return None
+        self.note = self.note or "resumed: the attractor discovery of the interrupted run was reused"
+        return pickle.loads(path.read_bytes())
 
     def save(self, k: int, arrays: dict) -> None:
         import io

@@ -122,12 +122,21 @@ def _tile_hook(loaded, model):
     (``loaded.tile_store``: finished tiles on disk, krit run --resume); none: nothing kept."""
     store = getattr(loaded, "tile_store", None)
 
-    def hook(atts):
+    def hook(atts, disc):
         if store is None:
             return None, None
-        return store.begin(attractor_fingerprint(model, atts)), store.save
+        done = store.begin(attractor_fingerprint(model, atts))
+        if disc is not None:
+            store.keep_discovery(disc)
+        return done, store.save
 
     return hook
+
+
+def _cached_discovery(loaded):
+    """The sub-grid discovery an interrupted run of the same inputs kept (krit run --resume)."""
+    store = getattr(loaded, "tile_store", None)
+    return store.cached_discovery() if store is not None else None
 
 
 @register_runner("basin")
@@ -198,7 +207,8 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
                                             equilibrium_seeds=seeds, t_max=study.integration.t_max, ig=ig, ds=ds,
                                             hits=nb.hits, r_max=r_max, safety=nb.safety,
                                             contraction=nb.contraction, tile=study.execution.tile,
-                                            tile_hook=_tile_hook(loaded, model), progress=progress)
+                                            tile_hook=_tile_hook(loaded, model), progress=progress,
+                                            discovery=_cached_discovery(loaded))
         result.discovery = disc
         result.warnings += [f"discovery: {msg}" for msg in disc.notes]
         for k, a in enumerate(disc.aperiodic):
@@ -257,7 +267,7 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
         _, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, None, r_max, None, progress)
     if bm is None:
         progress("integrating the grid", 0, n1 * n2)
-        done, on_tile = _tile_hook(loaded, model)(atts)
+        done, on_tile = _tile_hook(loaded, model)(atts, None)
         bm = B.basin_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, atts, t_max=study.integration.t_max, ig=ig,
                          hits=nb.hits, progress=progress, tile=study.execution.tile, done_tiles=done,
                          on_tile=on_tile)

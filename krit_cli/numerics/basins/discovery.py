@@ -423,7 +423,7 @@ def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, sam
                      known=(), t_max: float, ig: IntegrationSettings | None = None,
                      ds: DiscoverySettings | None = None, hits: int = DEFAULT_HITS, r_max: float = 1.0,
                      safety: float = DEFAULT_SAFETY, contraction: float = DEFAULT_CONTRACTION, tile: int = 256,
-                     tile_hook=None, progress=None):
+                     tile_hook=None, discovery: Discovery | None = None, progress=None):
     """``attractors: auto`` end to end: discovery on a ``samples`` sub-grid (Newton from the seeds,
     recurrence from unresolved end states), the map of the n1 x n2 grid, then
     :func:`resolve_unresolved` on the map's own unresolved nodes.
@@ -431,7 +431,9 @@ def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, sam
     Returns (attractors, BasinMap, Discovery); ``BasinMap.rerun`` counts the nodes integrated
     again after a late discovery. ``tile_hook(attractors) -> (done_tiles, on_tile)``, called
     once the attractors of the map are known, supplies the tiles of a resumed run and the
-    callback that keeps each finished tile (see :func:`.maps.basin_map`)."""
+    callback that keeps each finished tile (see :func:`.maps.basin_map`). ``discovery``: the
+    result of the sub-grid discovery of an earlier, interrupted run of the same inputs (it is
+    deterministic), used instead of repeating it."""
     from .maps import basin_map
 
     ig = ig or IntegrationSettings()
@@ -439,10 +441,13 @@ def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, sam
     t0 = time.perf_counter()
     m1, m2 = min(samples[0], n1), min(samples[1], n2)
     _, _, Xs = plane.grid(u_range, v_range, max(m1, 2), max(m2, 2))
-    disc = discover_attractors(funcs, p, Xs, known=known, equilibrium_seeds=equilibrium_seeds, r_max=r_max, ig=ig,
-                               ds=ds, hits=hits, safety=safety, contraction=contraction, progress=progress)
+    if discovery is None:
+        disc = discover_attractors(funcs, p, Xs, known=known, equilibrium_seeds=equilibrium_seeds, r_max=r_max,
+                                   ig=ig, ds=ds, hits=hits, safety=safety, contraction=contraction, progress=progress)
+    else:
+        disc = discovery
     atts = disc.attractors
-    done_tiles, on_tile = tile_hook(atts) if tile_hook is not None else (None, None)
+    done_tiles, on_tile = tile_hook(atts, disc) if tile_hook is not None else (None, None)
     bm = basin_map(funcs, p, plane, u_range, v_range, n1, n2, atts, t_max=t_max, ig=ig, hits=hits, progress=progress,
                    tile=tile, done_tiles=done_tiles, on_tile=on_tile)
     _, _, X0 = plane.grid(u_range, v_range, n1, n2)
