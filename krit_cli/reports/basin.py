@@ -47,6 +47,14 @@ def _status_name(code) -> str:
     return _STATUS.get(int(code), f"STATUS_{int(code)}")
 
 
+ORBIT_LINE = "#d95f02"  # attractor projections on top of grey domains
+IMAGE_FILL = {  # filled-image colours in the paper's convention, by the description of paper_styles
+    "stable equilibrium: white": "white",
+    "largest closed orbit: dark circles": "#5b6770",
+    "second closed orbit: light crosses": "#cfd4d8",
+}
+
+
 def paper_styles(attractors) -> list[tuple]:
     """(marker, colour, size factor, description) per attractor in the convention of the paper's
     figures 10-13: an equilibrium's domain white (no marker), the largest closed orbit's dark
@@ -150,18 +158,22 @@ def basin_figure(result) -> dict[str, bytes]:
 
     def text(lab, name):
         c = counts.get(lab, 0)
+        if getattr(bm, "level", None) is not None:  # refined: integrated nodes and the area fraction
+            return f"{name}: {c} node{'s' if c != 1 else ''} integrated, {100.0 * bm.fraction(lab):.1f} % of the area"
         return f"{name}: {c} node{'s' if c != 1 else ''} ({100.0 * c / n:.1f} %)"
 
     if study.plot.style == "image":
         # colour index: 0..2 special (-3, -2, -1), 3.. attractors
         colours = [SPECIAL_STYLE[-3][0], SPECIAL_STYLE[-2][0], SPECIAL_STYLE[-1][0]]
-        colours += [ATTRACTOR_COLORS[k % len(ATTRACTOR_COLORS)] for k in range(K)]
+        colours += [IMAGE_FILL.get(st[3], ATTRACTOR_COLORS[k % len(ATTRACTOR_COLORS)])
+                    for k, st in enumerate(paper_styles(result.attractors))]
         cmap = ListedColormap(colours)
         shown = getattr(bm, "filled", bm.labels)  # refined maps: uniform cells filled from their corners
         idx = np.where(shown >= -3, shown, -1) + 3
         ax.pcolormesh(ux, vy, idx, cmap=cmap, vmin=-0.5, vmax=len(colours) - 0.5, shading="nearest")
         for k, a in enumerate(result.attractors):
-            handles.append(Patch(facecolor=colours[k + 3], edgecolor="0.4", label=text(k, f"{a.name} ({a.kind})")))
+            handles.append(Patch(facecolor=colours[k + 3], edgecolor="0.4",
+                                 label=text(k, f"{a.name} ({paper_styles(result.attractors)[k][3].split(':')[0]})")))
         for lab in (-1, -2, -3):
             col, _, name = SPECIAL_STYLE[lab]
             handles.append(Patch(facecolor=col, edgecolor="0.4", label=text(lab, name)))
@@ -199,7 +211,7 @@ def basin_figure(result) -> dict[str, bytes]:
             ax.plot([ex], [ey], marker="*", markersize=13, color="gold", markeredgecolor="black", zorder=6)
         else:
             px, py = to_interface(a.profile[:, ix], qx.unit), to_interface(a.profile[:, iy], qy.unit)
-            ax.plot(px, py, color="black", linewidth=1.6, zorder=6)
+            ax.plot(px, py, color=ORBIT_LINE, linewidth=1.8, zorder=6)
             ax.plot([to_interface(a.point[ix], qx.unit)], [to_interface(a.point[iy], qy.unit)], marker="D",
                     markersize=5, color="white", markeredgecolor="black", zorder=7)
     kinds = {a.kind for a in result.attractors}
@@ -209,7 +221,7 @@ def basin_figure(result) -> dict[str, bytes]:
         handles.append(Line2D([], [], color="black", linestyle="dashed", linewidth=0.8,
                               label="Lyapunov ellipsoid (section; stop region)"))
     if "orbit" in kinds:
-        handles.append(Line2D([], [], color="black", linewidth=1.6, marker="D", markersize=4, markerfacecolor="white",
+        handles.append(Line2D([], [], color=ORBIT_LINE, linewidth=1.8, marker="D", markersize=4, markerfacecolor="white",
                               label="stable closed orbit (projection, secant point)"))
     ax.set_xlim(ux[0] - 0.5 * (ux[1] - ux[0]), ux[-1] + 0.5 * (ux[1] - ux[0]))
     ax.set_ylim(vy[0] - 0.5 * (vy[1] - vy[0]), vy[-1] + 0.5 * (vy[1] - vy[0]))
