@@ -17,7 +17,7 @@ parameters:
   asym_at_beta0: 0.0
 section:
   axes: [p, beta]
-  ranges: {p: [-60.0, 60.0], beta: [-20.0, 20.0]}
+  ranges: {p: [-60.0, 60.0], beta: [-20.0, 20.5]}  # 20.5: no node exactly on the unstable equilibrium (beta = 0), which would stay there (unresolved)
   resolution: [33, 33]  # coarse grid; 3 levels of refinement: the 257 x 257 lattice of a 256 x 256 grid
   refine: {levels: 3, min_nodes: 8}
   reference_equilibrium: {alpha: 30.0, theta: 10.0, phi_s: -24.0}
