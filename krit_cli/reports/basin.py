@@ -150,8 +150,8 @@ def basin_figure(result) -> dict[str, bytes]:
     ux = to_interface(bm.u, qx.unit)
     vy = to_interface(bm.v, qy.unit)
     K = len(result.attractors)
-    fig = new_figure(10.0, 6.2, study.output.dpi)
-    ax = fig.add_axes([0.08, 0.1, 0.5, 0.8])
+    fig = new_figure(11.0, 6.2, study.output.dpi)
+    ax = fig.add_axes([0.07, 0.1, 0.47, 0.8])
     counts = bm.counts()
     n = bm.n_nodes
     handles = []
@@ -227,7 +227,7 @@ def basin_figure(result) -> dict[str, bytes]:
     ax.set_ylim(vy[0] - 0.5 * (vy[1] - vy[0]), vy[-1] + 0.5 * (vy[1] - vy[0]))
     ax.set_xlabel(qx.label())
     ax.set_ylabel(qy.label())
-    fig.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.6, 0.9), fontsize=7.5, framealpha=0.9)
+    fig.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.56, 0.9), fontsize=7.5, framealpha=0.9)
     title = study.plot.title or study.name
     bad = counts.get(-1, 0) + counts.get(-3, 0)
     fig.suptitle(title + (f"  [{bad} node(s) unresolved/failed]" if bad else ""), fontsize=10,
@@ -239,7 +239,7 @@ def basin_figure(result) -> dict[str, bytes]:
                                            if i not in (ix, iy))
         import textwrap
 
-        fig.text(0.6, 0.1, "\n".join(textwrap.wrap(txt, 60)), fontsize=7, va="bottom")
+        fig.text(0.56, 0.1, "\n".join(textwrap.wrap(txt, 60)), fontsize=7, va="bottom")
     return render(fig, study.output.formats, study.output.dpi)
 
 
