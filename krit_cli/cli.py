@@ -115,6 +115,8 @@ def run(
     json_: bool = typer.Option(False, "--json", help="print one JSON summary line on stdout"),
     grid: List[str] = typer.Option([], "--grid", help="run every combination: dotted.key=v1,v2,... (repeatable)"),
     jobs: int = typer.Option(0, "--jobs", "-j", help="parallel local processes for several runs (0: one per core)"),
+    resume: bool = typer.Option(False, "--resume", help="basin maps: finish an interrupted run from its finished "
+                                "tiles (refused, exit 2, when the inputs changed)"),
 ) -> None:
     """Run a study and write CSV tables, a diagram and a manifest into the output directory.
 
@@ -125,15 +127,15 @@ def run(
         from .batch import run_batch
 
         raise typer.Exit(run_batch(studies, out, list(set_), list(grid), jobs, quiet, json_))
-    _run_one(studies[0], out, set_, quiet, json_)
+    _run_one(studies[0], out, set_, quiet, json_, resume)
 
 
-def _run_one(study: Path, out: Optional[Path], set_, quiet: bool, json_: bool = False) -> None:
+def _run_one(study: Path, out: Optional[Path], set_, quiet: bool, json_: bool = False, resume: bool = False) -> None:
     """One study: load, validate, compute, write; raises typer.Exit with the exit status on failure."""
     t_start = time.perf_counter()
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     try:
-        _run(study, out, set_, quiet, t_start)
+        _run(study, out, set_, quiet, t_start, resume)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the lock and any staging folder are already cleaned up
         terminated = isinstance(exc, _Terminated)
         _err(f"krit: interrupted by {'SIGTERM' if terminated else 'SIGINT (Ctrl-C)'}; nothing new was written "
@@ -158,7 +160,7 @@ def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
-def _run(study, out, set_, quiet, t_start) -> None:
+def _run(study, out, set_, quiet, t_start, resume=False) -> None:
     _prefetch_plotting()
     with _ProgressBar(quiet) as bar:
         bar("loading and validating the study", 0, 1)
@@ -185,8 +187,16 @@ def _run(study, out, set_, quiet, t_start) -> None:
         runner = get_runner(s.kind)
         report = get_report(s.kind)
         with stack:
+            store = _tile_store(loaded, out_dir, resume)
             result, files, t_run = _guarded_compute(loaded, runner, report, out_dir, study, list(set_), bar,
                                                     t_start, t_loaded, s)
+            if store is not None:
+                store.finish()
+                if store.note:
+                    result.warnings.append(store.note)
+                if store.loaded_tiles:
+                    result.warnings.append(f"resumed: {store.loaded_tiles} finished tile(s) loaded, "
+                                           f"{store.saved_tiles} computed")
     elapsed = time.perf_counter() - t_start
     for w in result.warnings:
         _err(f"warning: {w}")
@@ -202,9 +212,18 @@ def _run(study, out, set_, quiet, t_start) -> None:
 
 
 def _guarded_compute(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded, s):
-    """:func:`_compute_and_write` with model failures and internal errors reported (exit 1)."""
+    """:func:`_compute_and_write` with model failures and internal errors reported (exit 1), and a
+    basin map whose finished tiles do not match (--resume) refused (exit 2)."""
+    from .reports.tiles import ResumeMismatch as _ResumeMismatch
+
     try:
         return _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded)
+    except _ResumeMismatch as exc:
+        for d in exc.diffs:
+            _err(f"error: --resume: {d}")
+        _err(f"krit: {s.name}: the inputs differ from those of the finished tiles; not resumed (run without "
+             "--resume to start afresh)")
+        raise typer.Exit(EXIT_INVALID)
     except _ModelFailure as exc:
         for line in exc.lines:
             _err(f"FAILED: {line}")
@@ -217,6 +236,30 @@ def _guarded_compute(loaded, runner, report, out_dir, study, overrides, bar, t_s
         _err(f"krit: internal error: {type(exc).__name__}: {exc} (set KRIT_DEBUG=1 for the traceback); "
              f"nothing was written to {out_dir}")
         raise typer.Exit(EXIT_FAILURE)
+
+
+def _tile_store(loaded, out_dir, resume: bool):
+    """The on-disk tile store of a basin map (``loaded.tile_store``, see reports/tiles.py); with
+    --resume, inputs that differ from the stored ones are refused here, before any work. SIGTERM
+    unwinds like Ctrl-C (see _run_one): the tiles finished so far are already on disk."""
+    if loaded.study.kind != "basin":
+        if resume:
+            _err(f"error: --resume applies to basin studies (this study is kind '{loaded.study.kind}')")
+            raise typer.Exit(EXIT_INVALID)
+        return None
+    from .reports.tiles import ResumeMismatch, TileStore, staging_dir, study_inputs
+
+    store = TileStore(staging_dir(out_dir), study_inputs(loaded), resume)
+    try:
+        store.check()
+    except ResumeMismatch as exc:
+        for d in exc.diffs:
+            _err(f"error: --resume: {d}")
+        _err(f"krit: {loaded.study.name}: the inputs differ from those of the finished tiles in {store.root}; "
+             "not resumed (run without --resume to start afresh)")
+        raise typer.Exit(EXIT_INVALID)
+    loaded.tile_store = store  # SIGTERM unwinds like Ctrl-C (_run_one): the finished tiles are on disk
+    return store
 
 
 def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded):
