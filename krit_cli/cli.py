@@ -135,7 +135,7 @@ def _run_one(study: Path, out: Optional[Path], set_, quiet: bool, json_: bool = 
     t_start = time.perf_counter()
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     try:
-        _run(study, out, set_, quiet, t_start, resume)
+        _run(study, out, set_, quiet, t_start, resume, json_)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the lock and any staging folder are already cleaned up
         terminated = isinstance(exc, _Terminated)
         _err(f"krit: interrupted by {'SIGTERM' if terminated else 'SIGINT (Ctrl-C)'}; nothing new was written "
@@ -160,7 +160,7 @@ def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
-def _run(study, out, set_, quiet, t_start, resume=False) -> None:
+def _run(study, out, set_, quiet, t_start, resume=False, json_=False) -> None:
     _prefetch_plotting()
     with _ProgressBar(quiet) as bar:
         bar("loading and validating the study", 0, 1)

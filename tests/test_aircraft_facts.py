@@ -555,7 +555,7 @@ def rollcoupling_roll_rate(phs_deg, da_deg, **over):
 
 
 def test_stabilator_changes_the_roll_rate_under_aileron():
-    # krit continuation in da (krit_cli.models.aircraft.tuning.aileron_branch, branch crossings corrected by Newton),
+    # krit continuation in da (krit_cli.tuning.fighter.aileron_branch, branch crossings corrected by Newton),
     # with the roll-rate band of figure 3 removed (clp_r = 0: it makes the roll rate fold at da = -3.9 .. -7.0 deg,
     # tests/test_fig03_rollcoupling.py), so that the stabilator term alone is measured:
     # da = -15 deg, phi_s = 0: 94.895 deg/s with the stabilator term, 73.244 without (less roll damping);

@@ -17,12 +17,10 @@ import krit_cli
 PKG = Path(krit_cli.__file__).resolve().parent
 STDLIB = set(sys.stdlib_module_names) | {"__future__"}
 NUMERIC_LIBS = {"numpy", "scipy", "numba"}
-SUBPACKAGES = ("core", "equilibria", "curves", "orbits", "trajectories", "basins")
+SUBPACKAGES = ("core", "equilibria", "curves", "orbits", "trajectories", "basins", "recovery", "scheduling")
 MAX_MODULE_LINES = 800
 # module path (relative to krit_cli/) -> why it may exceed MAX_MODULE_LINES
-SIZE_EXCEPTIONS = {
-    "numerics/basins/domains.py": "split by the basins helper of issue 13 on its own branch",
-}
+SIZE_EXCEPTIONS: dict[str, str] = {}
 
 
 def _module_name(path: Path) -> str:

@@ -2,7 +2,7 @@
 bound a critical region with fast-rolling autorotational equilibria, reachable from a rolling
 manoeuvre (docs/aircraft.md, row "figure 3").
 
-Numbers from krit's continuation in da (krit_cli.models.aircraft.tuning.aileron_branch, also
+Numbers from krit's continuation in da (krit_cli.tuning.fighter.aileron_branch, also
 `krit run studies/fig03_rollcoupling.yaml`) and the fold curve (rollcoupling_fold_curve); the
 folds are checked independently by simulation (the jump brackets each fold) and by the
 singularity of a central-difference Jacobian.
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from krit_cli.models import get_model
-from krit_cli.models.aircraft.tuning import (DEG, aileron_branch, aileron_folds, params, rolling_manoeuvre,
+from krit_cli.tuning.fighter import (DEG, aileron_branch, aileron_folds, params, rolling_manoeuvre,
                                             rollcoupling_fold_curve)
 
 M5 = "fighter_rollcoupling"

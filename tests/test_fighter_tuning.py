@@ -1,4 +1,4 @@
-"""krit_cli.models.aircraft.tuning: the documented tuning helpers reproduce facts that other,
+"""krit_cli.tuning.fighter: the documented tuning helpers reproduce facts that other,
 independent methods established (docs/aircraft.md; tests/test_aircraft_facts.py uses scipy fsolve,
 own Jacobians and RK4/dopri5 runs)."""
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from krit_cli.models import get_model
-from krit_cli.models.aircraft import tuning as ft
+from krit_cli.tuning import fighter as ft
 
 DEG = ft.DEG
 

@@ -17,7 +17,8 @@ import pytest
 from conftest import STUDIES
 
 NEW_FIELDS = {"floquet_tol": 0.05, "adapt_every": 0, "step_growth": 1.5, "fast_iter": 4, "amplitude_min": 1e-6,
-              "locate_tol": 1e-8, "locate_max_iter": 30, "homoclinic_window": 12, "param_weight": 2.0}
+              "locate_tol": 1e-8, "locate_max_iter": 30, "homoclinic_window": 12, "param_weight": 2.0,
+              "max_step_ratio": 3.0}
 
 
 def test_orbit_fields_documented_with_units_and_bounds():

@@ -368,6 +368,7 @@ def build_orbit_settings(study, model):
         detect_bpc=o.detect.bpc, floquet_tol=o.floquet_tol, adapt_every=o.adapt_every, step_growth=o.step_growth,
         fast_iter=o.fast_iter, amplitude_min=o.amplitude_min, locate_tol=o.locate_tol,
         locate_max_iter=o.locate_max_iter, homoclinic_window=o.homoclinic_window, param_weight=o.param_weight,
+        max_step_ratio=o.max_step_ratio,
     )
 
 

@@ -156,6 +156,10 @@ class OrbitsSpec(Strict):
     homoclinic_window: PositiveInt = Field(
         10, description="orbits over which the period must grow at a fixed parameter to stop as a homoclinic approach [count]")
     param_weight: PositiveFloat = Field(1.0, description="weight of the parameter in the arclength norm [-]")
+    max_step_ratio: float = Field(
+        2.0, ge=0.0, le=100.0,
+        description="refuse (and retry with half the step) a corrected orbit farther than this times the step from "
+                    "the previous one, a jump to another part of the family; 0 switches the check off [-]")
     detect: OrbitDetectSpec = Field(default_factory=OrbitDetectSpec)
     switch_at_pd: bool = Field(False, description="follow the period-doubled family at every PD point (one level)")
     pd_amplitude: PositiveFloat = Field(

@@ -36,11 +36,11 @@ import math
 
 import numpy as np
 
-from .. import get_model
-from ...numerics.curves.continuation import CurveSettings, continue_fold_curve
-from ...numerics.equilibria.continuation import continue_equilibrium
-from ...numerics.core.newton import newton_equilibrium
-from ...numerics.core.results import ContinuationSettings, SpecialKind
+from ..models import get_model
+from ..numerics.curves.continuation import CurveSettings, continue_fold_curve
+from ..numerics.equilibria.continuation import continue_equilibrium
+from ..numerics.core.newton import newton_equilibrium
+from ..numerics.core.results import ContinuationSettings, SpecialKind
 
 DEG = math.pi / 180.0
 
@@ -153,7 +153,7 @@ def attractor_amplitudes(model, x0, p, t_end=400.0, tail=0.5, rtol=1e-9, atol=1e
     """Simulate ``model`` from x0 (krit dopri5) and return (final state, half peak-to-peak of every
     state over the last ``tail`` fraction of [0, t_end]): ~0 on an equilibrium, the orbit's
     amplitudes on a closed orbit."""
-    from ...numerics.trajectories.integrate import integrate
+    from ..numerics.trajectories.integrate import integrate
 
     m = _model(model)
     t = np.linspace(0.0, t_end, 4001)
@@ -237,7 +237,7 @@ def rolling_manoeuvre(phi_s_deg, da_deg, t_end=30.0, overrides=None, x0=None):
     """Step of the aileron to ``da_deg`` from the non-rotating trim at da = 0 (or from ``x0``):
     simulation of ``fighter_rollcoupling`` by krit's dopri5 (rtol 1e-10). Returns the krit
     Trajectory; its last state is where the rolling manoeuvre settles."""
-    from ...numerics.trajectories.integrate import integrate
+    from ..numerics.trajectories.integrate import integrate
 
     m = get_model("fighter_rollcoupling")
     if x0 is None:
