@@ -219,11 +219,7 @@ def _guarded_compute(loaded, runner, report, out_dir, study, overrides, bar, t_s
     try:
         return _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded)
     except _ResumeMismatch as exc:
-        for d in exc.diffs:
-            _err(f"error: --resume: {d}")
-        _err(f"krit: {s.name}: the inputs differ from those of the finished tiles; not resumed (run without "
-             "--resume to start afresh)")
-        raise typer.Exit(EXIT_INVALID)
+        raise _resume_refused(s.name, exc)
     except _ModelFailure as exc:
         for line in exc.lines:
             _err(f"FAILED: {line}")
@@ -253,13 +249,18 @@ def _tile_store(loaded, out_dir, resume: bool):
     try:
         store.check()
     except ResumeMismatch as exc:
-        for d in exc.diffs:
-            _err(f"error: --resume: {d}")
-        _err(f"krit: {loaded.study.name}: the inputs differ from those of the finished tiles in {store.root}; "
-             "not resumed (run without --resume to start afresh)")
-        raise typer.Exit(EXIT_INVALID)
+        raise _resume_refused(loaded.study.name, exc)
     loaded.tile_store = store  # SIGTERM unwinds like Ctrl-C (_run_one): the finished tiles are on disk
     return store
+
+
+def _resume_refused(name: str, exc) -> typer.Exit:
+    """Report the differences of a refused --resume (one line each); the exit to raise (status 2)."""
+    for d in exc.diffs:
+        _err(f"error: --resume: {d}")
+    _err(f"krit: {name}: the inputs differ from those of the finished tiles; not resumed (run without "
+         "--resume to start afresh)")
+    return typer.Exit(EXIT_INVALID)
 
 
 def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded):

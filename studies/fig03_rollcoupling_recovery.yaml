@@ -12,7 +12,7 @@ description: fighter_rollcoupling, recovery from an autorotational roll by eq. (
 model: fighter_rollcoupling
 parameters: {phi_s: 0.0, da: -15.0, eta: 0.0, dr: 0.0}
 start:
-  state: {alpha: 6.8, beta: 1.5, p: 94.9, q: 6.6, r: 11.1}
+  state: {alpha: 7.87, beta: 5.11, p: 148.2, q: 18.2, r: 19.7}   # where an aileron step to -15 deg settles (tuning.rolling_manoeuvre)
 controls:
   phi_s: {min: -25.0, max: 10.0, rate: 0.5}
   da: {min: -21.5, max: 21.5, rate: 0.5}

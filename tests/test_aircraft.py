@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from krit_cli.models import get_model
-from krit_cli.models.aircraft.fighter import fighter as ac
+from krit_cli.models.aircraft import fighter as ac
 
 DEG = math.pi / 180.0
 RNG = np.random.default_rng(1998)
@@ -404,7 +404,7 @@ def test_second_process_loads_the_compiled_rhs_from_cache():
     code = textwrap.dedent(
         """
         from krit_cli.models import get_model
-        from krit_cli.models.aircraft.fighter import fighter as ac
+        from krit_cli.models.aircraft import fighter as ac
         for n in ("fighter", "fighter_open", "fighter_rollcoupling"):
             m = get_model(n)
             m.evaluate(m.state_vector(), m.param_vector())

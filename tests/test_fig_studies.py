@@ -362,7 +362,7 @@ def test_fighter_coefficient_outputs_closed_loop_and_cache(tmp_path):
         assert res.column("C_n_da").values[i] == pytest.approx(cnda, rel=1e-6, abs=1e-9)
         assert res.column("C_l_pw").values[i] == pytest.approx(clpw, rel=1e-6, abs=1e-9)
         assert res.column("C_l").values[i] == pytest.approx(coeff(a, c0)[3], rel=1e-14, abs=1e-15)
-    code = ("from krit_cli.models.aircraft.fighter import fighter as ac\n"
+    code = ("from krit_cli.models.aircraft import fighter as ac\n"
             "d = ac.fighter_closed_coefficients.stats\n"
             "print(sum(d.cache_hits.values()), sum(d.cache_misses.values()))\n")
     for _ in range(2):

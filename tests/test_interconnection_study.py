@@ -55,18 +55,28 @@ def test_laws_agree_with_an_independent_solve_of_each_demand(fast_roll):
 
 
 def test_fast_roll_departs_before_the_limits_and_folds(fast_roll):
-    spec = {r["special"]: r for r in fast_roll if r["special"]}
-    loss = float(spec["LOSS"]["p [deg/s]"])
-    assert 240 < loss < 255  # the demanded roll becomes aperiodically unstable (measured 247.9 deg/s)
-    for r in fast_roll:
-        if r["special"] == "" and float(r["p [deg/s]"]) < 240 and abs(float(r["da [deg]"])) < 25:
+    """On the fifth-order model with its band of lost roll damping (docs/aircraft.md, figure 3), the
+    coordinated roll at alpha 10 deg departs (aperiodically) at about 38 deg/s, is stable again from
+    about 86 deg/s, departs for good at about 232 deg/s, before phi_s and da reach their limits and the
+    law folds (measured 37.85, 85.80, 232.24, 271.68, 364.33, 387.25 deg/s)."""
+    law = [r for r in fast_roll if r["special"] == ""]
+    ps = [float(r["p [deg/s]"]) for r in law]
+    first_sheet = law[: int(np.argmax(ps)) + 1]  # up to the fold; the law turns back on another sheet after it
+    spec = [r for r in fast_roll if r["special"]]
+    changes = [(r["special"], float(r["p [deg/s]"])) for r in spec if r["special"] in ("LOSS", "GAIN")]
+    loss = [p for lab, p in changes if lab == "LOSS"]
+    assert 30 < min(loss) < 45 and any(225 < p < 240 for p in loss), changes
+    for r in first_sheet:
+        if float(r["p [deg/s]"]) < min(loss):
             assert r["stability"] == "stable"
     lim = [r for r in fast_roll if r["special"].startswith("LIM:da")]
     assert lim and all(abs(float(r["da [deg]"]) - 21.5) < 1e-9 for r in lim)
     lim = [r for r in fast_roll if r["special"].startswith("LIM:phi_s")]
     assert lim and all(abs(float(r["phi_s [deg]"]) - 10.0) < 1e-9 for r in lim)
-    assert float(spec["LP"]["p [deg/s]"]) == pytest.approx(389.59, abs=0.05)
-    assert max(float(r["p [deg/s]"]) for r in fast_roll) <= float(spec["LP"]["p [deg/s]"]) + 1e-6
+    lp = [float(r["p [deg/s]"]) for r in spec if r["special"] == "LP"]
+    assert len(lp) == 1 and lp[0] == pytest.approx(387.25, abs=0.05)
+    assert max(ps) <= lp[0] + 1e-6
+    assert min(loss) < min(float(r["p [deg/s]"]) for r in spec if r["special"].startswith("LIM")) < lp[0]
 
 
 BASE = """\

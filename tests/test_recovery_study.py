@@ -132,14 +132,15 @@ def test_a_stalled_descent_exits_1_with_the_path(cli, tmp_path, write_study):
 
 
 def test_fig03_rollcoupling_recovery_returns_to_zero_rotation(cli, tmp_path):
-    """Figure 3 on today's data: the autorotational roll (94.9 deg/s at da = -15 deg) recovers to
-    rotation < 1 deg/s; the fifth-order model has no fold on the way yet (docs/aircraft.md), so no
-    jump is needed (the study is written for the retuned data; the jump count is not asserted)."""
+    """Figure 3 on today's data: the autorotational roll where an aileron step to -15 deg settles
+    (148.2 deg/s at phi_s = 0, stable) recovers to rotation < 1 deg/s with the quasi-static check
+    passed. The descent moves phi_s to about -9 deg and back, round the cusp of the fold curves, so it
+    meets no fold and needs no jump (the paper's path jumps: not reproduced, the jump count is not asserted)."""
     out = tmp_path / "f3"
     r = cli("run", STUDIES / "fig03_rollcoupling_recovery.yaml", "--out", out)
     assert r.exit_code == 0, r.output
     rows = _rows(out / "path.csv")
     p = [float(row["p [deg/s]"]) for row in rows]
-    assert abs(p[0] - 94.895) < 1e-3 and abs(p[-1]) < 1.0
+    assert abs(p[0] - 148.2215) < 1e-3 and abs(p[-1]) < 1.0
     m = json.loads((out / "manifest.json").read_text())
     assert m["path"]["end"] == "rotation" and m["quasi_static_check"]["ok"]

@@ -86,6 +86,7 @@ def test_signal_during_basin_grid(tmp_path, sig, code):
     p.stderr.close()
     assert rc == code, (rc, err)
     assert "Traceback" not in err and "interrupted by" in err
-    assert not out.exists() and sorted(x.name for x in tmp_path.iterdir()) == []
+    # no output folder and no lock; only the finished tiles of the basin map are kept, for --resume
+    assert not out.exists() and sorted(x.name for x in tmp_path.iterdir()) in ([], [".o.tiles"])
     print(f"signal {sig.name}: exit {rc} after {latency:.2f} s")
     assert latency < 30  # on an idle machine well under 1 s; the CI box is shared

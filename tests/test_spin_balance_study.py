@@ -14,8 +14,12 @@ from conftest import STUDIES
 
 DEG = math.pi / 180.0
 # (side, colour) -> (alpha [deg], p_w b/2V) of docs/aircraft.md (flat spins)
-DOCUMENTED = {("left", "white"): (61.06, -0.0317), ("left", "black"): (68.93, -0.0637),
-              ("right", "white"): (61.48, 0.0267), ("right", "black"): (70.00, 0.0727)}
+# (side, colour, alpha [deg], p_w b/2V [-], stable): per direction the lower black spin (oscillatory
+# unstable), the white spin (aperiodically unstable) and the flat spin (the black point at the higher
+# alpha, stable); values of docs/aircraft.md, found there by continuation in cm0 (tuning module)
+DOCUMENTED = [("left", "black", 60.22, -0.0218, False), ("left", "white", 61.06, -0.0317, False),
+              ("left", "black", 68.93, -0.0637, True), ("right", "black", 60.21, 0.0131, False),
+              ("right", "white", 61.48, 0.0267, False), ("right", "black", 70.00, 0.0727, True)]
 
 
 def _rows(path):
@@ -35,15 +39,15 @@ def fig04a(tmp_path_factory):
     return out
 
 
-def test_the_four_documented_spins_black_and_white(fig04a):
-    spins = _rows(fig04a / "spins.csv")
-    assert sorted((s["side"], s["colour"]) for s in spins) == sorted(DOCUMENTED)
-    for s in spins:
-        a, c = DOCUMENTED[(s["side"], s["colour"])]
+def test_the_six_documented_spins_black_and_white(fig04a):
+    spins = sorted(_rows(fig04a / "spins.csv"), key=lambda s: (s["side"], float(s["alpha [deg]"])))
+    assert [(s["side"], s["colour"]) for s in spins] == [(d[0], d[1]) for d in DOCUMENTED]
+    for s, (_, colour, a, c, stable) in zip(spins, DOCUMENTED):
         assert abs(float(s["alpha [deg]"]) - a) < 0.01 and abs(float(s["pw_b/2V [-]"]) - c) < 1e-4
         assert float(s["residual"]) < 1e-12
-        if s["colour"] == "black":
-            assert float(s["max Re(lambda) [1/s]"]) < 0  # both flat spins are stable today
+        if colour == "black":  # stable, or unstable in oscillatory mode only
+            assert (float(s["max Re(lambda) [1/s]"]) < 0) == stable
+            assert float(s["max Re(real lambda) [1/s]"]) < 0
         else:
             assert float(s["max Re(real lambda) [1/s]"]) > 0.3
 
