@@ -18,6 +18,23 @@ needs_continuation = pytest.mark.skipif(
 )
 
 
+def level_flight_trim_study(turn_rate: float) -> str:
+    """A one-row trim study of fighter_open at 150 m/s, 3000 m, level (gamma = 0): straight flight
+    (phi fixed at 0) or a level turn at ``turn_rate`` deg/s (beta fixed at 0, the bank angle free)."""
+    fixed = "{eta: 0.0, phi: 0.0}" if turn_rate == 0.0 else "{eta: 0.0, beta: 0.0}"
+    bank = "" if turn_rate == 0.0 else ", phi: 20.0"
+    return f"""
+kind: trim
+name: t
+model: fighter_open
+parameters: {{altitude: 3000.0}}
+demand: {{speed: 150.0, gamma: 0.0, turn_rate: {turn_rate}}}
+trim:
+  fixed: {fixed}
+  guess: {{alpha: 8.0, theta: 8.0, phi_s: -2.0, thrust: 10000.0{bank}}}
+"""
+
+
 @pytest.fixture(scope="session")
 def out_root(tmp_path_factory) -> Path:
     """One temporary directory for the outputs of all CLI runs of the session."""

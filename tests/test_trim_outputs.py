@@ -15,7 +15,7 @@ import math
 
 import pytest
 
-from conftest import EXAMPLES, STUDIES
+from conftest import EXAMPLES, STUDIES, level_flight_trim_study
 
 DEG = math.pi / 180
 
@@ -45,18 +45,7 @@ def test_spin_trims_have_unique_columns_and_derived_outputs(cli, tmp_path):
 
 @pytest.mark.parametrize("turn_rate", [0.0, 10.0])
 def test_level_turn_load_factor_and_flight_path(cli, tmp_path, write_study, turn_rate):
-    fixed = "{eta: 0.0, phi: 0.0}" if turn_rate == 0.0 else "{eta: 0.0, beta: 0.0}"
-    bank = "" if turn_rate == 0.0 else ", phi: 20.0"
-    text = f"""
-kind: trim
-name: t
-model: fighter_open
-parameters: {{altitude: 3000.0}}
-demand: {{speed: 150.0, gamma: 0.0, turn_rate: {turn_rate}}}
-trim:
-  fixed: {fixed}
-  guess: {{alpha: 8.0, theta: 8.0, phi_s: -2.0, thrust: 10000.0{bank}}}
-"""
+    text = level_flight_trim_study(turn_rate)
     out = tmp_path / "out"
     r = cli("run", str(write_study(text)), "--out", str(out))
     assert r.exit_code == 0, r.output

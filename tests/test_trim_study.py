@@ -21,7 +21,8 @@ import math
 import numpy as np
 import pytest
 
-from conftest import STUDIES
+
+from conftest import STUDIES, level_flight_trim_study
 
 DEG = math.pi / 180.0
 
@@ -61,18 +62,7 @@ def test_a_trim_is_an_equilibrium_of_the_simulation(cli, tmp_path, write_study, 
     from krit_cli.models import get_model
     from krit_cli.numerics.trajectories.integrate import integrate
 
-    fixed = "{eta: 0.0, phi: 0.0}" if turn_rate == 0.0 else "{eta: 0.0, beta: 0.0}"
-    bank = "" if turn_rate == 0.0 else ", phi: 20.0"
-    text = f"""
-kind: trim
-name: t
-model: fighter_open
-parameters: {{altitude: 3000.0}}
-demand: {{speed: 150.0, gamma: 0.0, turn_rate: {turn_rate}}}
-trim:
-  fixed: {fixed}
-  guess: {{alpha: 8.0, theta: 8.0, phi_s: -2.0, thrust: 10000.0{bank}}}
-"""
+    text = level_flight_trim_study(turn_rate)
     out = tmp_path / "out"
     r = cli("run", str(write_study(text)), "--out", str(out))
     assert r.exit_code == 0, r.output
