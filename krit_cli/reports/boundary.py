@@ -11,6 +11,7 @@ import numpy as np
 from ..models.base import to_interface
 from ..numerics.core.results import Stability
 from . import register_report
+from .boundary_regions import paint_regions, regions_table, surface_figure, surface_table
 from .common import ReportFiles
 from .common import manifest as manifest_frame
 
@@ -199,9 +200,11 @@ def _figure(result):
     n = model.n_states
     qa, qb = model.parameters[result.ia], model.parameters[result.ib]
     styles = variant_styles(study)
-    fig = new_figure(7.5, 6.0, study.output.dpi)
+    fig = new_figure(10.5 if result.regions is not None else 7.5, 6.0, study.output.dpi)
     ax = fig.add_subplot(1, 1, 1)
     handles, seen = [], set()
+    if result.regions is not None:
+        handles += paint_regions(ax, result)
     for c in result.curves:
         color = TYPE_COLORS.get(c.type, "k")
         for h in c.halves:
@@ -257,7 +260,9 @@ def _figure(result):
     ax.set_ylabel(qb.label())
     ax.set_title(study.plot.title or study.name, fontsize=10)
     ax.grid(True, lw=0.3, alpha=0.5)
-    if handles:
+    if handles and result.regions is not None:
+        ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    elif handles:
         ax.legend(handles=handles, fontsize=7, loc="best")
     if result.failures:
         text = "FAILED: " + "\n".join(result.failures[:6]) + ("\n..." if len(result.failures) > 6 else "")
@@ -295,9 +300,22 @@ def manifest(result, meta: dict, files: list[str]) -> dict:
     counts = {}
     for _, _, _, s in label_codim2(result):
         counts[s.kind.name] = counts.get(s.kind.name, 0) + 1
+    extra = {}
+    if result.regions is not None:
+        rm = result.regions
+        sets = {}
+        for pt in rm.points:
+            sets[rm.attractor_set(pt)] = sets.get(rm.attractor_set(pt), 0) + 1
+        extra["regions"] = {"variant": rm.variant, "grid": [len(rm.xs), len(rm.ys)], "attractor_sets": sets,
+                            "orbit_families": {str(k): v for k, v in rm.family_names.items()},
+                            "starts_per_point": len(result.study.regions.starts),
+                            "starts_unsettled": rm.unsettled, "seconds": round(rm.elapsed, 3)}
+    if result.surface:
+        extra["surface"] = {"state": result.study.surface.state, "lines": len(result.surface),
+                            "failed_lines": sum(1 for ln in result.surface if ln.message)}
     return manifest_frame(result, model, result.p, meta, files,
                           plane={"x": qa.name, "y": qb.name}, variants=variants, curves=curves, codim2_points=counts,
-                          turning_points=len(turning_points(result)))
+                          turning_points=len(turning_points(result)), **extra)
 
 
 @register_report("boundary")
@@ -307,7 +325,13 @@ def write(result, out_dir, meta: dict | None = None) -> list[str]:
     out.table("curves.csv", *curves_table(result))
     out.table("codim2_points.csv", *codim2_table(result))
     out.table("turning_points.csv", *turning_table(result))
+    if result.regions is not None:
+        out.table("regions.csv", *regions_table(result))
+    if result.surface:
+        out.table("surface.csv", *surface_table(result))
     out.lap("tables")
     out.figure("boundary", _figure(result))
+    if result.surface:
+        out.figure("surface", surface_figure(result))
     out.lap("figure")
     return out.finish(lambda meta, files: manifest(result, meta, files))

@@ -120,6 +120,8 @@ class BoundaryResult(StudyResult):
     ib: int
     variant_params: list = field(default_factory=list)  # per variant: internal parameter vector
     curves: list[BoundaryCurve] = field(default_factory=list)
+    regions: Any = None  # RegionMap (runners.boundary_regions) when the study has `regions`
+    surface: list = field(default_factory=list)  # SurfaceLine per y value when the study has `surface`
 
     def summary(self) -> str:
         counts = {}
@@ -457,4 +459,32 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
                                                "not located to tolerance")
     progress("curves", total, total)
     result.timings["curves"] = time.perf_counter() - t0
+    _sample_plane(loaded, result, variants, progress)
     return result
+
+
+def _sample_plane(loaded, result, variants, progress):
+    """The ``regions`` and ``surface`` blocks (runners.boundary_regions), with their failures."""
+    from .boundary_regions import compute_regions, compute_surface
+
+    study, model = loaded.study, loaded.model
+    if study.regions is not None:
+        t0 = time.perf_counter()
+        name = study.regions.variant or variants[0].name
+        p = result.variant_params[[v.name for v in variants].index(name)]
+        result.regions = compute_regions(model, study, p, progress)
+        result.timings["regions"] = time.perf_counter() - t0
+        bad = [pt for pt in result.regions.points if pt.census.unsettled or pt.census.x_eq is None]
+        if bad:
+            n_uns = result.regions.unsettled
+            result.failures.append(f"regions: {len(bad)} of {len(result.regions.points)} grid points not fully "
+                                   f"classified ({n_uns} start(s) unsettled, "
+                                   f"{sum(pt.census.x_eq is None for pt in bad)} without an equilibrium); "
+                                   "see regions.csv")
+    if study.surface is not None:
+        t0 = time.perf_counter()
+        result.surface = compute_surface(model, study, result.variant_params[0], progress)
+        result.timings["surface"] = time.perf_counter() - t0
+        for ln in result.surface:
+            if ln.message:
+                result.failures.append(f"surface line at {study.plane.y.parameter} = {ln.y:.6g}: {ln.message}")

@@ -15,6 +15,7 @@ from typing import Literal, Optional, Union
 
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
+from .boundary_regions import RegionsSpec, SurfaceSpec
 from .common import Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
 
@@ -176,6 +177,10 @@ class BoundaryStudy(StudyBase):
     variants: list[VariantSpec] = Field(
         default_factory=list, description="parameter overrides; every curve is computed for each (default: one "
                                           "variant, the study's parameters)")
+    regions: Optional[RegionsSpec] = Field(
+        None, description="classify a grid of the plane by its attractor sets and paint the regions")
+    surface: Optional[SurfaceSpec] = Field(
+        None, description="draw a state of the equilibria over the plane (continuations along x)")
     plot: BoundaryPlot = Field(default_factory=BoundaryPlot)
 
     def curve_ids(self) -> list[str]:
@@ -221,6 +226,10 @@ class BoundaryStudy(StudyBase):
                 elif key in plane_params:
                     errors.append((("variants", j, "parameters", key),
                                    f"'{key}' is a parameter of the plane; a variant cannot fix it", "key"))
+        if self.regions is not None:
+            errors.extend(self.regions.errors(model, known))
+        if self.surface is not None:
+            errors.extend(self.surface.errors(model, self.plane.x.range))
         return errors
 
     def _curve_errors(self, i, c, model, plane_params) -> list[tuple[Loc, str]]:
