@@ -13,6 +13,12 @@
 # of the manifest): the rate limit does not act on these orbits. With hard saturation the orbit family cannot be
 # continued through the kink near its fold, so the LPC curve is computed for the smooth variants only.
 # The four gain points of figures 10 to 13 (K_omega = 9; K_beta = 0.2, 1.0, 1.4, 1.8) are marked.
+# Regions: a 12 x 12 grid of the plane, each point classified by what attracts there (the
+# equilibrium if stable; the stable closed orbits tracked from the neighbouring points or reached
+# from 7 starts offset in beta), for the 60 deg/s variant. The orbit families are named in order of
+# their beta amplitude: the medium orbit (a few degrees) and the large orbit (about 20 degrees).
+# Region B of the paper is where the large orbit is missing (low K_beta, large K_omega); region A,
+# where only the equilibrium and the large orbit remain (high K_beta).
 kind: boundary
 name: fig09b_gain_plane
 description: Closed-loop fighter, phi_s = -24 deg, Hopf and fold-of-cycles boundaries in the gain plane (K_beta, K_omega) (paper figure 9b).
@@ -46,6 +52,13 @@ variants:
   - {name: "eta rate 30 deg/s", parameters: {eta_rate: 30.0}, style: "--"}
   - {name: "eta rate 120 deg/s", parameters: {eta_rate: 120.0}, style: "-."}
   - {name: "hard saturation, 60 deg/s", parameters: {eta_rate: 60.0, sat_width: 0.0}, style: ":"}
+regions:
+  grid: [12, 12]
+  variant: "eta rate 60 deg/s"
+  equilibrium: {alpha: 30.0, V: 60.0, theta: 10.0, phi_s: -24, T: 40000.0}
+  starts: [{beta: 0.5}, {beta: 2}, {beta: 4}, {beta: 7}, {beta: 10}, {beta: 14}, {beta: 18}]
+  t_transient: 1500
+  orbit_names: [medium orbit, large orbit]
 plot:
   title: "Fig. 9(b): closed-loop fighter, phi_s = -24 deg, gain plane"
   marks:

@@ -34,9 +34,11 @@ def _run(name, tmp_path_factory):
     from krit_cli.cli import app
 
     out = tmp_path_factory.mktemp(name) / "out"
-    # the LPC curve for one variant only (the suite's time budget; the rate variants coincide)
+    # the LPC curve for one variant only (the suite's time budget; the rate variants coincide);
+    # fig09b's regions on a 2 x 2 grid (the gain points are tested in test_boundary_regions.py)
     r = CliRunner().invoke(app, ["run", str(STUDIES / f"{name}.yaml"), "--out", str(out), "--quiet",
-                                 "--set", "curves.1.variants=[eta rate 60 deg/s]"])
+                                 "--set", "curves.1.variants=[eta rate 60 deg/s]"]
+                                + (["--set", "regions.grid=[2,2]"] if name == "fig09b_gain_plane" else []))
     assert r.exit_code == 0, r.output
     with open(out / "curves.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))

@@ -115,7 +115,9 @@ def test_bautin_regions_match_the_closed_form(bautin_regions):
     assert man["regions"]["grid"] == [len(B1), len(B2)] and man["regions"]["starts_unsettled"] == 0
 
 
-def test_fighter_gain_points_have_the_attractors_of_figures_10_to_13(cli, tmp_path, write_study):
+def test_fighter_gain_points_have_the_attractors_of_figures_10_to_13_and_region_b(cli, tmp_path, write_study):
+    """K_omega = 9: the attractor sets of figures 10-13; K_omega = 5: the large orbit at every
+    K_beta, so that region B (no large orbit) lies at low K_beta and large K_omega (figure 9b)."""
     p = write_study("""
         kind: boundary
         name: gain_points
@@ -123,7 +125,7 @@ def test_fighter_gain_points_have_the_attractors_of_figures_10_to_13(cli, tmp_pa
         parameters: {phi_s_cmd: -24, da_cmd: 0.0, dr_cmd: 0.0, eta_lim: 5.0, asym_at_beta0: 0.0}
         plane:
           x: {parameter: K_beta, range: [0.2, 1.8]}
-          y: {parameter: K_omega, range: [9.0, 12.0]}
+          y: {parameter: K_omega, range: [5.0, 9.0]}
         curves:
           - id: hopf
             type: hopf
@@ -131,7 +133,7 @@ def test_fighter_gain_points_have_the_attractors_of_figures_10_to_13(cli, tmp_pa
               point: {values: {K_beta: 1.2, K_omega: 9.0}, state: {alpha: 30.0, V: 60.0, theta: 10.0, phi_s: -24, T: 40000.0}}
             max_points: 5
         regions:
-          grid: [5, 1]
+          grid: [5, 2]
           equilibrium: {alpha: 30.0, V: 60.0, theta: 10.0, phi_s: -24, T: 40000.0}
           starts: [{beta: 0.5}, {beta: 2}, {beta: 4}, {beta: 7}, {beta: 10}, {beta: 14}, {beta: 18}]
           t_transient: 1500
@@ -139,14 +141,18 @@ def test_fighter_gain_points_have_the_attractors_of_figures_10_to_13(cli, tmp_pa
     """)
     out = tmp_path / "out"
     r = cli("run", p, "--out", out, "--quiet")
-    rows = {float(_col(row, "K_beta")): row for row in _rows(out / "regions.csv")}
-    assert set(rows) == {0.2, 0.6, 1.0, 1.4, 1.8}
+    table = _rows(out / "regions.csv")
+    rows = {float(_col(row, "K_beta")): row for row in table if float(_col(row, "K_omega")) == 9.0}
+    low = {float(_col(row, "K_beta")): row for row in table if float(_col(row, "K_omega")) == 5.0}
+    assert set(rows) == set(low) == {0.2, 0.6, 1.0, 1.4, 1.8}
+    assert all("large" in row["attractors"].split(" + ") for row in low.values())
+    assert [k for k, row in rows.items() if "large" not in row["attractors"].split(" + ")] == [0.2, 0.6]
     assert {k: rows[k]["attractors"] for k in (0.2, 1.0, 1.4, 1.8)} == {
         0.2: "medium", 1.0: "medium + large", 1.4: "equilibrium + medium + large", 1.8: "equilibrium + large"}
     for k in (1.0, 1.4):  # the medium orbit is the small one, the large one about 20 deg peak to peak in beta
         a_med, a_large = (float(v) for v in _col(rows[k], "orbit_beta_peak_to_peak").split())
         assert a_med < 5.0 < 15.0 < a_large
-    assert all(row["starts_unsettled"] == "0" for row in rows.values())
+    assert all(row["starts_unsettled"] == "0" for row in table)
     assert r.exit_code in (0, 1)  # the 5-point Hopf curve stops on its budget: that is its own failure
 
 
