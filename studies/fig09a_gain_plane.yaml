@@ -5,9 +5,10 @@
 # stability) starts from the Hopf point of the one-parameter continuation in K_omega at K_beta = 1,
 # the fold-of-cycles boundary from the LPC point of the orbit family born there (NTST 40, NCOL 4).
 # Variants as in fig09b_gain_plane.yaml (rate limits 30, 60, 120 deg/s; hard saturation for the
-# Hopf boundary only). On today's aircraft data K_beta destabilises here (both boundaries rise with
-# K_beta, the equilibrium is stable above the Hopf curve): the opposite of the paper's figure 9a,
-# which the aircraft retuning issue is to fix (tests/test_boundary_fighter.py guards it, xfail).
+# Hopf boundary only). As in the paper's figure 9a, K_beta and K_omega stabilise the equilibrium: the
+# Hopf curve runs from (K_beta, K_omega) = (1.68, 0) to (0, 1.76) and the fold-of-cycles curve, where the
+# orbit vanishes, lies beyond it, from (2.53, 0.91) to (0, 3.51); region A beyond both
+# (docs/aircraft.md, tuning row 21; tests/test_boundary_fighter.py).
 # The four gain points of figures 10 to 13 (K_omega = 9; K_beta = 0.2, 1.0, 1.4, 1.8) are marked.
 kind: boundary
 name: fig09a_gain_plane

@@ -284,6 +284,38 @@ def test_closed_loop_medium_orbit_survives_at_1_4():
     assert 0.3 < closed_amplitude(1.4, 1.0, T=600.0) < 4.0
 
 
+# ------------------------------------------------------------------ figure 9a: closed loop at -20.9 deg
+
+
+def _closed_sigma(kb, kw, phi=-20.9):
+    p, z0 = closed(kb, kw, phi)
+    assert np.max(np.abs(f13(z0, p))) < 1e-7
+    return max(e.real for e in np.linalg.eigvals(jac(f13, z0, p)))
+
+
+def test_k_beta_stabilises_the_equilibrium_at_minus_20_9():
+    # figure 9a: at a fixed moderate K_omega, raising K_beta stabilises the family-one equilibrium
+    # (before the mean-stabilator window W_e of C_l_eta, K_beta destabilised it: +0.0027 -> +0.0100 1/s)
+    sig = [_closed_sigma(kb, 0.5) for kb in (0.0, 0.5, 1.0, 1.5, 2.0, 2.5)]
+    assert np.all(np.diff(sig) < 0), sig
+    assert sig[0] > 0.005 and sig[-1] < -0.005, sig
+
+
+@pytest.mark.slow
+def test_orbit_outlives_the_hopf_boundary_and_vanishes_at_larger_k_beta_at_minus_20_9():
+    # K_omega = 1.5: at K_beta = 1.0 the equilibrium is stable and a closed orbit (family one) still
+    # attracts a start 3 deg away; at K_beta = 2.5 (beyond the fold of cycles) the same start decays
+    def amp(kb, T):
+        p, z0 = closed(kb, 1.5, -20.9)
+        z = z0.copy()
+        z[1] += 3.0 * DEG
+        return beta_amplitude(rk4_closed(z, p, 0.005, int(T / 0.005)))
+
+    assert _closed_sigma(1.0, 1.5) < 0
+    assert 0.8 < amp(1.0, 450.0) < 2.0
+    assert amp(2.5, 900.0) < 0.05
+
+
 # ------------------------------------------------------------------ figure 4: steady spins (yaw asymmetry on)
 # Design values at phi_s = -25 deg (tuning.coefficient_branch in cm0 + crossings; docs/aircraft.md): per direction a white
 # (aperiodically unstable, pitch saddle) spin at lower alpha and the flat spin (black: stable) at higher alpha, and
@@ -485,6 +517,31 @@ def test_spin_and_stabilator_terms_vanish_exactly_over_the_wing_rock_range():
     # and they do act where they are meant to (so the comparison above can fail)
     assert np.max(np.abs(_aero(p, ao, 65 * DEG, 0.05, 0.05, -0.4) - _aero(q, ao, 65 * DEG, 0.05, 0.05, -0.4))) > 1e-2
     assert np.max(np.abs(_aero(p, ao, 10 * DEG, 0.0, 0.05, 0.0) - _aero(q, ao, 10 * DEG, 0.0, 0.05, 0.0))) > 1e-2
+
+
+def test_differential_stabilator_window_vanishes_exactly_outside_minus_23_5_to_minus_18_3():
+    """The mean-stabilator window W_e of C_l_eta (figure 9a, tuning row 21) leaves phi_s = -24 deg
+    (figures 9b-15) and -15 deg (the limit fold) bitwise unchanged, at every alpha and eta."""
+    from krit_cli.models.aircraft.fighter import aero_coefficients_entry
+
+    m = get_model("fighter")
+    ao = m.extras["aero_offset"]
+    p = m.param_vector()
+    q = p.copy()
+    q[m.param_index("cle_e")] = 0.37
+
+    def co(par, a, be, phs, eta):
+        out = np.empty(6)
+        aero_coefficients_entry(np.array([a, be, 0.01, 0.0, 0.0, 0.0, 1.0]), np.array([phs, eta, 0.0, 0.0]), par, ao, out)
+        return out
+
+    rng = np.random.default_rng(5)
+    for phs_deg in (-35.0, -30.0, -24.0, -23.5, -18.3, -15.0, 0.0):
+        for _ in range(50):
+            a, be, eta = rng.uniform(0, 80) * DEG, rng.uniform(-0.3, 0.3), rng.uniform(-5, 5) * DEG
+            assert np.array_equal(co(p, a, be, phs_deg * DEG, eta), co(q, a, be, phs_deg * DEG, eta))
+    d = co(q, 29 * DEG, 0.0, -20.9 * DEG, 2 * DEG) - co(p, 29 * DEG, 0.0, -20.9 * DEG, 2 * DEG)
+    assert abs(d[3] - (0.37 - 0.01) * 2 * DEG) < 1e-14 and np.all(d[[0, 1, 2, 4, 5]] == 0.0)
 
 
 # ------------------------------------------------------------------ C_l_pw, C_n_pw depend on the mean stabilator

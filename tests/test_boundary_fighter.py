@@ -147,26 +147,35 @@ def test_fig09_rate_limit_does_not_move_the_hopf_boundary(fig09b):
     assert abs(_crossing(*hard[:3], 9.0)[0] - _crossing(*ref[:3], 9.0)[0]) < 1e-5
 
 
-@pytest.mark.xfail(strict=True, reason="today's aircraft data make K_beta destabilise at -20.9 deg (the opposite "
-                                       "of figure 9a); the aircraft retuning issue fixes the data: remove this "
-                                       "marker when it lands")
 def test_fig09a_equilibrium_stable_beyond_the_hopf_boundary(fig09a):
     assert _stable_side(fig09a[0], "eta rate 60 deg/s", -20.9) == [1, 1, 1]
 
 
-def test_fig09a_today_hopf_boundary_at_small_komega(fig09a):
-    # the structure on today's data (reported in the issue note): the Hopf curve stays at K_omega < 1.5
-    # over the whole K_beta window, the equilibrium is stable above it, and so at all four gain points
+def test_fig09a_hopf_boundary_first_then_the_orbit_vanishing_boundary_along_k_beta(fig09a):
+    # paper figure 9a: along K_beta at a fixed moderate K_omega the equilibrium is stabilised first
+    # (Hopf curve), the closed orbit vanishes (LPC curve) at a larger K_beta; region A beyond both.
+    # Measured (docs/aircraft.md, tuning row 21): Hopf from (1.68, 0) to (0, 1.76), LPC from (2.53, 0.91)
+    # to (0, 3.51); at K_omega = 1.5: Hopf K_beta 0.197, LPC 1.797 (HB of the one-parameter continuation: 2.3e-9 away).
     rows, man = fig09a
     kb, kw, om, x = _curve(rows, "eta rate 60 deg/s")
-    assert kb.min() <= 0.0 and kb.max() >= 2.5 and kw.max() < 1.5
-    # the orbit born at the Hopf boundary vanishes (LPC) at larger K_omega, everywhere in the window
     kbl, kwl, _, _ = _curve(rows, "eta rate 60 deg/s", "lpc")
-    assert kbl.min() <= 0.0 and kbl.max() >= 2.5
-    assert np.all(kwl > np.interp(kbl, kb, kw) + 0.3)
-    assert _stable_side(rows, "eta rate 60 deg/s", -20.9) == [-1, -1, -1]
+    assert kb.min() <= 0.0 and kw.min() <= 0.0 and kbl.min() <= 0.0 and kbl.max() >= 2.5
+    assert np.all(np.diff(kw) * np.diff(kb) < 0)  # K_omega and K_beta trade off along the Hopf curve
+    for level in (1.0, 1.25, 1.5):
+        kb_h, _ = _crossing(kb, kw, om, level)
+        kb_l, _ = _crossing(kbl, kwl, _curve(rows, "eta rate 60 deg/s", "lpc")[2], level)
+        assert kb_l > kb_h + 1.0, (level, kb_h, kb_l)
+    # second method for the Hopf crossing: one-parameter continuation in K_beta at K_omega = 1.5
+    kb_c, om_c = _crossing(kb, kw, om, 1.5)
     m = get_model("fighter")
-    for k in GAIN_POINTS:
+    i = int(np.argmin(np.abs(kw - 1.5)))
+    xe, p, _ = _equilibrium(m, -20.9, -0.2, 1.5, x[i])
+    s = ContinuationSettings(ds=0.01, ds_max=0.05, max_points=400, param_min=-0.2, param_max=2.5, locate_tol=1e-12)
+    br = continue_equilibrium(m.funcs, xe, p, m.param_index("K_beta"), s)
+    hb = [sp for sp in br.special if sp.kind == SpecialKind.HB and sp.located]
+    assert len(hb) == 1, br.message
+    assert abs(kb_c - hb[0].param) < 1e-7 and abs(om_c - hb[0].omega) < 1e-7, (kb_c, hb[0].param, om_c, hb[0].omega)
+    for k in GAIN_POINTS:  # K_omega = 9: stable at all four gain points
         _, _, ev = _equilibrium(m, -20.9, k, 9.0, x[len(x) // 2])
         assert np.all(ev.real < 0), k
 

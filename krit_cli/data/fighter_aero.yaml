@@ -10,7 +10,7 @@
 # derivatives are per radian of the angle they multiply; rates are non-dimensional
 # (p_w b/2V, r_w b/2V, q cbar/2V).  alpha, phi_s, eta, da, dr in radians inside the formulas.
 #
-# The values were tuned with krit itself (krit_cli/models/fighter_tuning.py; the why of each step: docs/aircraft.md).
+# The values were tuned with krit itself (krit_cli/tuning/fighter.py; the why of each step: docs/aircraft.md).
 coefficients:
   # ---- C_X(alpha, phi_s) = cx0 + cx_a a + cx_a2 a^2 + cx_ph2 phi_s^2
   cx0:    {value: -0.03,  description: "axial force at alpha = 0"}
@@ -184,3 +184,11 @@ coefficients:
   mb_lo:  {value: 54.5,   unit: rad, description: "lower end of the plateau W_b"}
   mb_hi:  {value: 60.6,   unit: rad, description: "upper end of the plateau W_b"}
   mb_r:   {value: 1.0,    unit: rad, description: "ramp width of the plateau W_b"}
+  # ---- roll power of the differential stabilator at moderate trailing-edge-up mean stabilator (figure 9a):
+  #      C_l_eta += cle_e W_e(phi_s), W_e = exp(1 - 1/(1 - d^2)), d = (2 phi_s - pe_lo - pe_hi)/(pe_hi - pe_lo)
+  #      (the window form of W_m, in phi_s): EXACTLY 0 outside (pe_lo, pe_hi), so phi_s = -24 deg (figures
+  #      9b-15) and -15 deg (the limit fold) do not move; with it K_beta stabilises the equilibrium at -20.9 deg
+  #      (the roll due to K_beta beta opposes the wing-rock roll there)
+  cle_e:  {value: 0.01,   description: "C_l_eta change at the centre of the mean-stabilator window W_e"}
+  pe_lo:  {value: -23.5,  unit: rad, description: "lower end of the mean-stabilator window W_e"}
+  pe_hi:  {value: -18.3,  unit: rad, description: "upper end of the mean-stabilator window W_e"}

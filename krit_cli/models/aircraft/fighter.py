@@ -64,6 +64,7 @@ AERO_NAMES = (
     "clp_r", "rr0", "rr_a", "rr_k",
     "clb_swn", "cnb_swn", "bet_sw0", "bet_sw",
     "cm_b", "mb_lo", "mb_hi", "mb_r",
+    "cle_e", "pe_lo", "pe_hi",
 )
 N_AERO = len(AERO_NAMES)
 AERO_CLD1 = AERO_NAMES.index("cld1")  # start of the unsteady block (cld1 .. rho4, alpha_ref, alpha_w)
@@ -194,6 +195,7 @@ def _aero_block(p, ao):
         p[ao + 96], p[ao + 97], p[ao + 98], p[ao + 99], p[ao + 100], p[ao + 101], p[ao + 102], p[ao + 103],
         p[ao + 104], p[ao + 105], p[ao + 106], p[ao + 107], p[ao + 108], p[ao + 109], p[ao + 110], p[ao + 111],
         p[ao + 112], p[ao + 113], p[ao + 114], p[ao + 115], p[ao + 116], p[ao + 117], p[ao + 118], p[ao + 119],
+        p[ao + 120], p[ao + 121], p[ao + 122],
     )
 
 
@@ -253,7 +255,8 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
      mw_lo, mw_hi, clp_m, cnp_m, phi_m,
      clp_r, rr0, rr_a, rr_k,
      clb_swn, cnb_swn, bet_sw0, bet_sw,
-     cm_b, mb_lo, mb_hi, mb_r) = _aero_block(p, ao)
+     cm_b, mb_lo, mb_hi, mb_r,
+     cle_e, pe_lo, pe_hi) = _aero_block(p, ao)
 
     # longitudinal
     cx = cx0 + cx_a * a + cx_a2 * a * a + cx_ph2 * phs * phs
@@ -303,6 +306,8 @@ def aero_coefficients(alpha, beta, pwb, qb, rwb, phs, eta, da, dr, p, ao, asym, 
 
     bas = asym * _bump(a, as_c, as_w)
     cleta = cle0 + cle_a * a + cle_ph * phs
+    if cle_e != 0.0:  # roll power of the differential stabilator near phi_s = -20.9 deg (figure 9a)
+        cleta += cle_e * _window(phs, pe_lo, pe_hi)
     cneta = cne0 + cne_a * a + cne_ph * phs
 
     cl = (cl_as * bas + clbeta * beta + (clda0 + clda_a * a) * fa * da + (cldr0 + cldr_a * a) * fr * dr
