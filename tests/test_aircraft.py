@@ -147,7 +147,7 @@ def aero_reference(c, a, beta, pwb, qb, rwb, phs, eta, da, dr, asym, basym):
     clrw = c["clr0"] + c["clr_a"] * a + c["clr_hi"] * Bp
     cnrw = c["cnr0"] + c["cnr_a"] * a + c["cnr_hi"] * Bp
     Bas = asym * _bump(a, c["as_c"], c["as_w"])
-    cleta = c["cle0"] + c["cle_a"] * a + c["cle_ph"] * phs
+    cleta = c["cle0"] + c["cle_a"] * a + c["cle_ph"] * phs + c["cle_e"] * _window_ref(phs, c["pe_lo"], c["pe_hi"])
     cneta = c["cne0"] + c["cne_a"] * a + c["cne_ph"] * phs
     Cl = (c["cl_as"] * Bas + clbeta * beta + (c["clda0"] + c["clda_a"] * a) * fa * da
           + (c["cldr0"] + c["cldr_a"] * a) * fr * dr + cleta * eta + clpw * pwb + clrw * rwb)
