@@ -155,6 +155,11 @@ def _manifest(result, meta, files):
         eq = result.equilibrium
         sec["equilibrium"] = {"state": [float(v) for v in _iface(model, eq.x)], "lyapunov_level": eq.level,
                               "max_re_eigenvalue": float(np.max(eq.eigenvalues.real))}
+    if getattr(result, "settled", None) is not None:
+        ss = result.settled
+        sec["certified_neighbourhood"] = {"level": ss.level, "flow_map_time_s": ss.T, "contraction": ss.contraction,
+                                          "worst_ratio": ss.worst_ratio, "samples": ss.samples,
+                                          "projection_cap": ss.projection_cap}
     if result.outside is not None:
         sec["outside_attractor"] = {"name": result.outside.name, "period": result.outside.period,
                                     "max_abs_multiplier": float(np.max(np.abs(result.outside.multipliers)))}

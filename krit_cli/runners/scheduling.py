@@ -38,6 +38,7 @@ class SchedulingResult(StudyResult):
     margin: dict = field(default_factory=dict)
     orbit_check: dict | None = None
     scheduled_map: dict | None = None
+    settled: Any = None  # SettledSet: the larger (flow-map certified) neighbourhood of the inside law
     ensemble: dict | None = None
     histories: list = field(default_factory=list)
 
@@ -243,8 +244,11 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
                                            f"'{oa.name}' do not converge to the equilibrium under the inside law "
                                            f"within {study.integration.t_max:g} s")
     result.timings["outside attractor"] = time.perf_counter() - t0 - sum(result.timings.values())
-    # ---- the scheduled loop: basin map and ensemble
+    # ---- the scheduled loop: basin map and ensemble, classified on entering the Lyapunov ellipsoid or
+    # the larger set certified by the inside law's time-T flow map (numerics/scheduling/settle.py)
     T = study.integration.t_max
+    if study.checks.map is not None or study.checks.ensemble is not None:
+        conv = _with_settled_set(result, model, xe, p_in, sched, eq, conv, kw, progress)
     if study.checks.map is not None:
         mp = study.checks.map
         (u0, u1), (v0, v1) = mp.ranges[qi.name], mp.ranges[qj.name]
@@ -272,6 +276,24 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
         result.histories = _histories(study, model, p, sched, xe, kw, result)
         result.timings["time histories"] = time.perf_counter() - t1
     return result
+
+
+def _with_settled_set(result, model, xe, p_in, sched, eq, conv, kw, progress):
+    """The convergence stop of the scheduled runs: the Lyapunov ellipsoid and, when it can be
+    certified, the flow-map certified set of the inside law (entering either = converged)."""
+    from ..numerics.scheduling.settle import settled_set
+    from ..numerics.trajectories import integrate as it
+
+    progress("certified neighbourhood", 0, 1)
+    t1 = time.perf_counter()
+    ss = settled_set(model.funcs, xe, p_in, sched, **kw)
+    result.timings["certified neighbourhood"] = time.perf_counter() - t1
+    if ss is None:
+        result.warnings.append("no flow-map certified neighbourhood of the inside law's equilibrium (runs are "
+                               "classified on entering the Lyapunov ellipsoid only)")
+        return conv
+    result.settled = ss
+    return it.EllipsoidStop(np.stack([eq.x, ss.x]), np.stack([eq.P, ss.P]), np.array([eq.level, ss.level]))
 
 
 def _margin(model, rings, orb, i, j) -> dict:

@@ -26,6 +26,12 @@ _EXPORTS = {
     "INSIDE": ".switched",
     "OUTSIDE": ".switched",
     "status_text": ".switched",
+    "ensemble": ".ensemble",
+    "EnsembleProblem": ".ensemble",
+    "EnsembleOptions": ".ensemble",
+    "settled_set": ".settle",
+    "SettledSet": ".settle",
+    "projection_cap": ".settle",
 }
 __all__ = list(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
