@@ -109,6 +109,11 @@ def hysteresis_problem(path=STUDY):
 
 
 def switching_cost(model, p, sch, xe, kw):
+    """60 s from the large cycle at K_beta = 1.0 with the paper's law (no hysteresis band, as in
+    studies/scheduling_global_check.yaml) against the plain K_beta = 0.2 run (CPU time)."""
+    from dataclasses import replace
+
+    sch = replace(sch, hysteresis=0.0)
     k = sch.index
     p10 = p.copy()
     p10[k] = 1.0
