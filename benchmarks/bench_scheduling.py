@@ -141,13 +141,17 @@ def main(argv=None):
     ap.add_argument("--compare", action="store_true")
     ap.add_argument("--threads-check", action="store_true")
     ap.add_argument("--no-plain", action="store_true")
+    ap.add_argument("--study", default=STUDY, help="a scheduling study with a polygon region and an ensemble")
+    ap.add_argument("--long", type=float, default=1500.0, help="t_max of the Lyapunov-only run of --compare")
+    ap.add_argument("--skip-switching", action="store_true")
     a = ap.parse_args(argv)
     N, T = a.n, a.t
     print(f"load {open('/proc/loadavg').read().strip()}; numba threads {numba.get_num_threads()}")
-    model, p, sch, xe, eq, p_in, kw, starts = hysteresis_problem()
+    model, p, sch, xe, eq, p_in, kw, starts = hysteresis_problem(a.study)
     print(f"integrator {kw}")
-    print("(1) switching cost:")
-    switching_cost(model, p, sch, xe, kw)
+    if not a.skip_switching:
+        print("(1) switching cost:")
+        switching_cost(model, p, sch, xe, kw)
     ss, w_ss, c_ss = cpu_call(lambda: settled_set(model.funcs, xe, p_in, sch, **kw))
     print(f"(2) certified set: level {ss.level:.4g} (cap {ss.projection_cap:.4g}), T = {ss.T:.1f} s, "
           f"{ss.samples} sampled runs, worst V ratio {ss.worst_ratio:.3f}; semi-axes {ss.semi_axes[0]:.3g}.."
@@ -205,10 +209,15 @@ def main(argv=None):
         print(f"  plain ensemble (K_beta 0.2, no schedule, no stop, {T:g} s): {N / w_pl:.1f} starts/s, {c_pl / N * 1e3:.1f}"
               f" ms CPU per start; scheduled/plain starts per s = {(N / wall) / (N / w_pl):.2f} (load {load()})")
     if a.compare:
-        for tm in (T, 1500.0):
+        for tm in (T, a.long):
             e0, w0, c0 = cpu_call(lambda: ensemble(X0, EnsembleProblem(model.funcs, p, sch, lyap), EnsembleOptions(tm, kw)))
             e1 = ens if tm == T else ensemble(X0, prob, EnsembleOptions(tm, kw))
             same = np.array_equal(e0.converged, e1.converged)
+            st0 = {int(v): int((e0.status == v).sum()) for v in np.unique(e0.status)}
+            st1 = {int(v): int((e1.status == v).sum()) for v in np.unique(e1.status)}
+            print(f"  status counts, Lyapunov only {st0}, with the certified set {st1}; certified-converged but not "
+                  f"Lyapunov-converged: {int(np.sum(e1.converged & ~e0.converged))}, the reverse: "
+                  f"{int(np.sum(e0.converged & ~e1.converged))}")
             print(f"  Lyapunov ellipsoid only, {tm:g} s: {w0:.1f} s wall, {c0 / N * 1e3:.1f} ms CPU per start, converged "
                   f"{int(e0.converged.sum())}/{N}, mean t {e0.t.mean():.1f} s; with the certified set "
                   f"{int(e1.converged.sum())}/{N}; classifications identical: {same}; entered no later: "

@@ -4,7 +4,8 @@
 # boundary), and a longer t_max (the inside law's equilibrium decays with Re lambda = -0.0088 1/s).
 # Without the band the loop keeps switching around S's boundary (scheduling_global_check fails);
 # with it every map node and every random start converges (measured: 256/256, 400/400, slowest
-# 686 s, at most 11 switches; about 75 s warm).
+# 143 s on the flow-map certified neighbourhood (686 s on the Lyapunov ellipsoid alone), at most
+# 11 switches; about 100 s warm at load 11.5).
 kind: scheduling
 name: scheduling_global_check_hysteresis
 description: Global check of K_beta = 1.8 in S / 0.2 outside with a 3-unit hysteresis band inside S (K_omega = 9, phi_s = -24 deg).
