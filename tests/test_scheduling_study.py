@@ -4,6 +4,7 @@ the shipped studies validate."""
 
 import csv
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -44,6 +45,14 @@ def test_planar_schedule_passes_with_closed_form_margin(cli, tmp_path, write_stu
     c = _checks(out)
     assert all(v["verdict"] in ("PASS", "") for v in c.values())
     assert m["ensemble"]["converged"] == 50
+    # the flow-map certified set of the inside law r' = r (-1 - r^2): V = r^2 (modal basis), every
+    # sample contracts (u(T) <= u0 / 2 for T = ln 2 / 2), so the level is half the projection cap
+    # 1.5^2 of the square (bisected to 1e-3 below it)
+    cn = m["certified_neighbourhood"]
+    assert cn["flow_map_time_s"] == pytest.approx(math.log(2.0) / 2.0, rel=1e-6)
+    assert cn["projection_cap"] == pytest.approx(2.25, rel=2e-3) and cn["projection_cap"] < 2.25
+    assert cn["level"] == pytest.approx(0.5 * cn["projection_cap"], rel=1e-12)
+    assert cn["worst_ratio"] <= 0.5
 
 
 def test_planar_schedule_fails_when_cycle_leaves_s(cli, tmp_path, write_study):
