@@ -117,12 +117,17 @@ def run(
     jobs: int = typer.Option(0, "--jobs", "-j", help="parallel local processes for several runs (0: one per core)"),
     resume: bool = typer.Option(False, "--resume", help="basin maps: finish an interrupted run from its finished "
                                 "tiles (refused, exit 2, when the inputs changed)"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="basin and scheduling studies: send the nodes "
+                                            "to the Dask scheduler at ADDRESS (overrides execution.backend/address; "
+                                            "pip install 'krit[cluster]')"),
 ) -> None:
     """Run a study and write CSV tables, a diagram and a manifest into the output directory.
 
     Several study files and/or ``--grid`` options run every study and combination in this process
     (or over ``--jobs`` local processes), each into its own folder, with one summary table runs.csv.
     """
+    if scheduler:  # the same as --set execution.backend=dask --set execution.address=ADDRESS, after any --set
+        set_ = list(set_) + ["execution.backend=dask", f"execution.address={json.dumps(scheduler)}"]
     if len(studies) > 1 or grid:
         from .batch import run_batch
 
@@ -214,12 +219,18 @@ def _run(study, out, set_, quiet, t_start, resume=False, json_=False) -> None:
 def _guarded_compute(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded, s):
     """:func:`_compute_and_write` with model failures and internal errors reported (exit 1), and a
     basin map whose finished tiles do not match (--resume) refused (exit 2)."""
+    from .execution import ClusterFailure as _ClusterFailure
     from .reports.tiles import ResumeMismatch as _ResumeMismatch
 
     try:
         return _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t_start, t_loaded)
     except _ResumeMismatch as exc:
         raise _resume_refused(s.name, exc)
+    except _ClusterFailure as exc:  # the finished tiles stay in the staging area (krit run --resume)
+        _err(f"FAILED: {exc}")
+        _err(f"krit: {s.name}: the cluster run stopped; finished tiles kept for 'krit run {study} --resume'; "
+             f"nothing was written to {out_dir}")
+        raise typer.Exit(EXIT_FAILURE)
     except _ModelFailure as exc:
         for line in exc.lines:
             _err(f"FAILED: {line}")

@@ -6,7 +6,8 @@ on the other nodes, see :func:`krit_cli.numerics.basins.maps.integrate_tile`).
 The staging area is the directory ``.<output name>.tiles`` next to the output directory:
 ``inputs.json`` (what the map depends on: the validated study without its output and plot
 blocks, the model, the krit version, then the attractors of the map) and one
-``tile_<k>.npz`` per finished tile (and ``discovery.pickle``, the attractors found before the
+``tile_<k>.npz`` per finished tile of a uniform map, ``tile_L<level>_<t>.npz`` per finished
+tile of a refinement level of a refined map (with the lattice indices of its nodes, ``rows``) (and ``discovery.pickle``, the attractors found before the
 map, so that a resumed run does not repeat the discovery), each written to a temporary name and renamed (a tile is
 either complete or absent). The area is removed once the report is written.
 """
@@ -39,10 +40,14 @@ def staging_dir(out_dir) -> Path:
 
 
 def study_inputs(loaded) -> dict:
-    """What a basin map depends on (JSON-able): the validated study without output and plot."""
+    """What a basin map depends on (JSON-able): the validated study without output and plot,
+    and of its execution block only the tile size (the backend does not change a tile)."""
     from .. import __version__
 
     data = loaded.study.model_dump(mode="json", exclude={"output", "plot", "description", "name"})
+    ex = data.get("execution")
+    if isinstance(ex, dict):  # where the tiles run does not change them: resume on any backend
+        data["execution"] = {k: v for k, v in ex.items() if k == "tile_nodes"}
     return {"krit": __version__, "model": loaded.model.name, "study": data}
 
 
@@ -104,7 +109,7 @@ class TileStore:
             done = {}
             for f in sorted(self.root.glob("tile_*.npz")):
                 with np.load(f) as z:
-                    done[int(f.stem.split("_")[1])] = {k: z[k].copy() for k in z.files}
+                    done[_key(f.stem[len("tile_"):])] = {k: z[k].copy() for k in z.files}
             self.loaded_tiles = len(done)
             return done
         if self.root.exists():
@@ -133,17 +138,25 @@ class TileStore:
         self.note = self.note or "resumed: the attractor discovery of the interrupted run was reused"
         return pickle.loads(path.read_bytes())
 
-    def save(self, k: int, arrays: dict) -> None:
+    def save(self, k, arrays: dict) -> None:
+        """Keep tile ``k``: an int (uniform map: tile_<k>.npz) or a str key (refined map:
+        tile_L<level>_<t>.npz)."""
         import io
 
         buf = io.BytesIO()
         np.savez(buf, **arrays)
-        _write_atomic(self.root / f"tile_{k:06d}.npz", buf.getvalue())
+        name = f"tile_{k:06d}.npz" if isinstance(k, (int, np.integer)) else f"tile_{k}.npz"
+        _write_atomic(self.root / name, buf.getvalue())
         self.saved_tiles += 1
 
     def finish(self) -> None:
         """The report is written: the tiles are no longer needed."""
         shutil.rmtree(self.root, ignore_errors=True)
+
+
+def _key(text: str):
+    """Tile key from a file name: an int for a uniform map's tile, else the string (refined)."""
+    return int(text) if text.isdigit() else text
 
 
 def _write_atomic(path: Path, data: bytes) -> None:

@@ -75,17 +75,20 @@ def _ig(study):
     return IntegrationSettings(g.method, g.rtol, g.atol, g.bound, g.max_steps)
 
 
-def _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, ds, r_max, disc, progress):
+def _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, ds, r_max, disc, progress, tiles, executor):
     """Refined map (section.refine); with discovery (``ds``), attractors found from the
-    unresolved integrated nodes are added and those nodes integrated again."""
+    unresolved integrated nodes are added and those nodes integrated again. ``tiles``: the
+    hook of :func:`_tile_hook` (finished tiles per level kept for --resume)."""
     from ..numerics.basins import discovery as D
     from ..numerics.basins.refine import refined_map
 
     nb = study.neighbourhoods
     n1, n2 = s.resolution
+    done, on_tile = tiles(atts, disc)
     rm = refined_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, s.refine.levels, atts,
                      t_max=study.integration.t_max, ig=ig, hits=nb.hits, min_nodes=s.refine.min_nodes,
-                     tile=study.execution.tile, progress=progress)
+                     tile=study.execution.tile, progress=progress, done_tiles=done, on_tile=on_tile,
+                     executor=executor)
     if ds is not None:
         J, I = np.nonzero(rm.integrated)
         X0 = np.ascontiguousarray(plane.point(rm.u[I], rm.v[J]))
@@ -141,7 +144,15 @@ def _cached_discovery(loaded):
 
 @register_runner("basin")
 def run(loaded, progress: Progress = no_progress) -> BasinResult:
-    """Compute the basin map of a basin study (see module docstring)."""
+    """Compute the basin map of a basin study (see module docstring) on the backend of its
+    ``execution`` block (krit_cli.execution: local, or the tiles on a Dask cluster)."""
+    from ..execution import open_executor
+
+    with open_executor(loaded.study.execution, loaded, loaded.model.funcs) as executor:
+        return _run(loaded, progress, executor)
+
+
+def _run(loaded, progress, executor) -> BasinResult:
     from ..numerics.basins import domains as B
     from ..numerics.core.newton import newton_equilibrium
 
@@ -189,10 +200,13 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
         ds = B.DiscoverySettings(t_transient=d.t_transient, t_window=d.t_window, recurrence_tol=d.recurrence_tol,
                                  max_candidates=d.max_candidates)
         _, _, Xs = plane.grid(u_rng, v_rng, min(d.samples[0], n1), min(d.samples[1], n2))
-        disc = B.discover_attractors(model.funcs, p, Xs, equilibrium_seeds=seeds, r_max=r_max, ig=ig, ds=ds,
-                                     hits=nb.hits, safety=nb.safety, contraction=nb.contraction, progress=progress)
+        disc = _cached_discovery(loaded)
+        if disc is None:
+            disc = B.discover_attractors(model.funcs, p, Xs, equilibrium_seeds=seeds, r_max=r_max, ig=ig, ds=ds,
+                                         hits=nb.hits, safety=nb.safety, contraction=nb.contraction,
+                                         progress=progress)
         atts, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, disc.attractors, ig, ds, r_max, disc,
-                                progress)
+                                progress, _tile_hook(loaded, model), executor)
         result.discovery = disc
         result.warnings += [f"discovery: {msg}" for msg in disc.notes]
     elif study.discover:
@@ -208,7 +222,7 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
                                             hits=nb.hits, r_max=r_max, safety=nb.safety,
                                             contraction=nb.contraction, tile=study.execution.tile,
                                             tile_hook=_tile_hook(loaded, model), progress=progress,
-                                            discovery=_cached_discovery(loaded))
+                                            discovery=_cached_discovery(loaded), executor=executor)
         result.discovery = disc
         result.warnings += [f"discovery: {msg}" for msg in disc.notes]
         for k, a in enumerate(disc.aperiodic):
@@ -264,13 +278,14 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
         result.failures.append("no stable attractor found or given: no node can be resolved")
 
     if bm is None and refine:
-        _, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, None, r_max, None, progress)
+        _, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, None, r_max, None, progress,
+                             _tile_hook(loaded, model), executor)
     if bm is None:
         progress("integrating the grid", 0, n1 * n2)
         done, on_tile = _tile_hook(loaded, model)(atts, None)
         bm = B.basin_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, atts, t_max=study.integration.t_max, ig=ig,
                          hits=nb.hits, progress=progress, tile=study.execution.tile, done_tiles=done,
-                         on_tile=on_tile)
+                         on_tile=on_tile, executor=executor)
     result.map = bm
     result.timings["grid"] = bm.elapsed
     if study.discover:

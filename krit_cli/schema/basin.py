@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Any, Literal, Optional
 
-from pydantic import Field, PositiveFloat, PositiveInt, field_validator, model_validator
+from pydantic import AliasChoices, Field, PositiveFloat, PositiveInt, field_validator, model_validator
 
 from .common import MAX_STEPS, Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
@@ -125,12 +125,43 @@ class NeighbourhoodSpec(Strict):
 
 
 class ExecutionSpec(Strict):
-    """Where the nodes are integrated: in tiles, locally (numba threads) or on a Dask cluster."""
+    """Where the nodes are integrated: in tiles, locally (numba threads) or on a Dask cluster
+    (krit_cli.execution). The result is the same on every backend; ``krit run --scheduler
+    ADDRESS`` sets ``backend: dask`` and the address."""
 
-    backend: Literal["local"] = Field("local", description="local: numba threads on this machine")
-    tile: PositiveInt = Field(
-        256, description="nodes per tile: the unit of work kept on disk as it finishes (krit run --resume) [count]"
+    backend: Literal["local", "dask"] = Field(
+        "local", description="local: numba threads on this machine; dask: the tiles go to a Dask distributed "
+        "cluster (pip install 'krit[cluster]')"
     )
+    address: Optional[str] = Field(
+        None, description="dask: the scheduler address, e.g. tcp://10.0.0.5:8786 (required for backend dask)"
+    )
+    tile_nodes: PositiveInt = Field(
+        256, validation_alias=AliasChoices("tile_nodes", "tile"),
+        description="nodes per tile (alias: tile): the unit of work sent to a worker and kept on disk as it "
+        "finishes (krit run --resume) [count]",
+    )
+    worker_threads: PositiveInt = Field(
+        1, le=256, description="dask: numba threads per tile on a worker (1: run one Dask worker thread per core) "
+        "[count]"
+    )
+    connect_timeout: PositiveFloat = Field(
+        30.0, description="dask: longest wait for the scheduler and a first worker [s]"
+    )
+    tile_timeout: PositiveFloat = Field(
+        600.0, description="dask: the run fails (exit 1, finished tiles kept) when no tile finishes for this "
+        "long [s]"
+    )
+
+    @model_validator(mode="after")
+    def _address(self):
+        if self.backend == "dask" and not self.address:
+            raise ValueError("backend 'dask' needs execution.address (or krit run --scheduler ADDRESS)")
+        return self
+
+    @property
+    def tile(self) -> int:
+        return int(self.tile_nodes)
 
 
 class BasinPlotSpec(Strict):

@@ -423,7 +423,7 @@ def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, sam
                      known=(), t_max: float, ig: IntegrationSettings | None = None,
                      ds: DiscoverySettings | None = None, hits: int = DEFAULT_HITS, r_max: float = 1.0,
                      safety: float = DEFAULT_SAFETY, contraction: float = DEFAULT_CONTRACTION, tile: int = 256,
-                     tile_hook=None, discovery: Discovery | None = None, progress=None):
+                     tile_hook=None, discovery: Discovery | None = None, progress=None, executor=None):
     """``attractors: auto`` end to end: discovery on a ``samples`` sub-grid (Newton from the seeds,
     recurrence from unresolved end states), the map of the n1 x n2 grid, then
     :func:`resolve_unresolved` on the map's own unresolved nodes.
@@ -433,7 +433,7 @@ def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, sam
     once the attractors of the map are known, supplies the tiles of a resumed run and the
     callback that keeps each finished tile (see :func:`.maps.basin_map`). ``discovery``: the
     result of the sub-grid discovery of an earlier, interrupted run of the same inputs (it is
-    deterministic), used instead of repeating it."""
+    deterministic), used instead of repeating it. ``executor``: see :func:`.maps.basin_map`."""
     from .maps import basin_map
 
     ig = ig or IntegrationSettings()
@@ -449,7 +449,7 @@ def discover_and_map(funcs, p, plane, u_range, v_range, n1: int, n2: int, *, sam
     atts = disc.attractors
     done_tiles, on_tile = tile_hook(atts, disc) if tile_hook is not None else (None, None)
     bm = basin_map(funcs, p, plane, u_range, v_range, n1, n2, atts, t_max=t_max, ig=ig, hits=hits, progress=progress,
-                   tile=tile, done_tiles=done_tiles, on_tile=on_tile)
+                   tile=tile, done_tiles=done_tiles, on_tile=on_tile, executor=executor)
     _, _, X0 = plane.grid(u_range, v_range, n1, n2)
     atts, lab, t_end, x_end, late, rerun = resolve_unresolved(
         funcs, p, X0, bm.labels, bm.t_end, atts, t_max=t_max, ig=ig, ds=ds, hits=hits, r_max=r_max, safety=safety,

@@ -98,40 +98,95 @@ def integrate_tile(funcs, X0, p, stops, t_max: float, ig: IntegrationSettings) -
             "n_steps": ens.n_steps}
 
 
+@dataclass
+class NodeProblem:
+    """What a tile of lattice nodes needs besides the model functions (small to pickle: a Dask
+    worker receives it once): the plane, the lattice u (N1,), v (N2,), the parameters, the stop
+    set of the neighbourhoods, t_max and the integrator settings. Node k is (u[k % N1], v[k // N1])."""
+
+    plane: SectionPlane
+    u: np.ndarray
+    v: np.ndarray
+    p: np.ndarray
+    stops: object
+    t_max: float
+    ig: IntegrationSettings
+
+    def states(self, rows) -> np.ndarray:
+        rows = np.asarray(rows, dtype=np.int64)
+        j, i = np.divmod(rows, self.u.shape[0])
+        return np.ascontiguousarray(self.plane.point(self.u[i], self.v[j]))
+
+    def compute(self, funcs, rows) -> dict:
+        """The arrays of ``TILE_FIELDS`` of the nodes ``rows`` (:func:`integrate_tile`)."""
+        return integrate_tile(funcs, self.states(rows), self.p, self.stops, self.t_max, self.ig)
+
+
+def local_executor(funcs):
+    """The local backend: ``run(problem, todo, on_done)`` computes each tile ``(key, rows)`` of
+    ``todo`` in this process (numba threads over the nodes of a tile) and calls
+    ``on_done(key, arrays)`` after each, in order. A cluster backend has the same signature
+    (krit_cli.execution)."""
+
+    def run(problem, todo, on_done):
+        for key, rows in todo:
+            on_done(key, problem.compute(funcs, rows))
+
+    return run
+
+
 def basin_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: int, attractors, *, t_max: float,
               ig: IntegrationSettings | None = None, hits: int = DEFAULT_HITS, progress=None,
-              tile: int = 256, done_tiles=None, on_tile=None) -> BasinMap:
+              tile: int = 256, done_tiles=None, on_tile=None, executor=None) -> BasinMap:
     """Integrate every node of the n1 x n2 grid until it enters a neighbourhood (see module doc).
 
     The nodes go to the parallel ensemble integrator in tiles of ``tile`` nodes (see
     :func:`tile_ranges`). ``done_tiles`` {tile index: arrays of TILE_FIELDS} are taken as they
     are (a resumed run); ``on_tile(index, arrays)`` is called after each computed tile (the
     caller keeps it, e.g. on disk: no I/O here); ``progress(stage, done, total)`` after each
-    tile. ``BasinMap.elapsed`` counts the computed tiles only."""
+    tile. ``executor(problem, todo, on_done)`` runs the tiles (default :func:`local_executor`;
+    a Dask cluster: krit_cli.execution); tiles may finish in any order, the map is the same.
+    ``BasinMap.elapsed`` counts the computed tiles only."""
     ig = ig or IntegrationSettings()
-    u, v, X0 = plane.grid(u_range, v_range, n1, n2)
-    N = X0.shape[0]
+    u = np.linspace(float(u_range[0]), float(u_range[1]), int(n1))
+    v = np.linspace(float(v_range[0]), float(v_range[1]), int(n2))
+    N = u.size * v.size
+    n = plane.origin.shape[0]
     p = np.ascontiguousarray(p, dtype=np.float64)
     stops = stop_set(attractors, hits) if attractors else None
+    problem = NodeProblem(plane, u, v, p, stops, float(t_max), ig)
     out = {"t_end": np.empty(N), "status": np.empty(N, dtype=np.int64), "label": np.empty(N, dtype=np.int64),
-           "x_end": np.empty_like(X0), "n_steps": np.empty(N, dtype=np.int64)}
+           "x_end": np.empty((N, n)), "n_steps": np.empty(N, dtype=np.int64)}
     done_tiles = done_tiles or {}
     t0 = time.perf_counter()
-    computed = 0
-    for k, (a, b) in enumerate(tile_ranges(N, tile)):
-        res = done_tiles.get(k)
-        if res is None:
-            res = integrate_tile(funcs, X0[a:b], p, stops, t_max, ig)
-            computed += b - a
-            if on_tile is not None:
-                on_tile(k, res)
+    ranges = tile_ranges(N, tile)
+    todo = []
+    state = {"computed": 0, "done": 0}
+
+    def put(k, res):
+        a, b = ranges[k]
         for key in TILE_FIELDS:
             out[key][a:b] = res[key]
+        state["done"] += b - a
         if progress:
-            progress("integrating the grid", b, N)
+            progress("integrating the grid", state["done"], N)
+
+    for k, (a, b) in enumerate(ranges):
+        if k in done_tiles:
+            put(k, done_tiles[k])
+        else:
+            todo.append((k, np.arange(a, b, dtype=np.int64)))
+
+    def on_done(k, res):
+        put(k, res)
+        state["computed"] += ranges[k][1] - ranges[k][0]
+        if on_tile is not None:
+            on_tile(k, res)
+
+    (executor or local_executor(funcs))(problem, todo, on_done)
     elapsed = time.perf_counter() - t0
     shape = (len(v), len(u))
     bm = BasinMap(u, v, out["label"].reshape(shape), out["t_end"].reshape(shape), out["status"].reshape(shape),
                   out["x_end"], out["n_steps"].reshape(shape), elapsed)
-    bm.computed = computed
+    bm.computed = state["computed"]
     return bm

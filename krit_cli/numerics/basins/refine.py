@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .maps import integrate_tile, stop_set, tile_ranges
+from .maps import NodeProblem, local_executor, stop_set, tile_ranges
 from .sections import DEFAULT_HITS, IntegrationSettings, SectionPlane
 
 NOT_INTEGRATED = -9
@@ -51,6 +51,7 @@ class RefinedMap:
     levels: int
     coarse: tuple[int, int]
     nodes_per_level: list[int]
+    computed: int = 0  # nodes integrated in this run (fewer than n_integrated when tiles were resumed)
 
     @property
     def integrated(self) -> np.ndarray:
@@ -82,8 +83,16 @@ def _fill(labels, level, L, n1, n2) -> np.ndarray:
 
 def refined_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: int, levels: int, attractors, *,
                 t_max: float, ig: IntegrationSettings | None = None, hits: int = DEFAULT_HITS, min_nodes: int = 8,
-                tile: int = 256, progress=None) -> RefinedMap:
-    """The refined map from an n1 x n2 coarse grid with ``levels`` halvings (module docstring)."""
+                tile: int = 256, progress=None, done_tiles=None, on_tile=None, executor=None) -> RefinedMap:
+    """The refined map from an n1 x n2 coarse grid with ``levels`` halvings (module docstring).
+
+    The nodes of each level go to ``executor(problem, todo, on_done)`` (default
+    :func:`.maps.local_executor`) in tiles of ``tile`` nodes, keyed ``"L<level>_<tile>"``; each
+    computed tile is passed to ``on_tile(key, arrays)`` (its arrays include ``rows``, the flat
+    lattice indices k = j N1 + i of its nodes). ``done_tiles`` {key: arrays} of an interrupted
+    run are taken as they are when their ``rows`` equal this run's (the nodes of a level depend
+    only on the labels of the levels before it, so a resumed run asks for the same tiles);
+    a tile whose rows differ is computed again."""
     ig = ig or IntegrationSettings()
     p = np.ascontiguousarray(p, dtype=np.float64)
     L = int(levels)
@@ -99,16 +108,43 @@ def refined_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: in
     t0 = time.perf_counter()
     per_level = []
 
+    problem = NodeProblem(plane, u, v, p, stops, float(t_max), ig)
+    execute = executor or local_executor(funcs)
+    done_tiles = done_tiles or {}
+    counted = {"computed": 0}
+
     def run(J, I, lev):
-        X0 = np.ascontiguousarray(plane.point(u[I], v[J]))
-        for a, b in tile_ranges(X0.shape[0], tile):
-            res = integrate_tile(funcs, X0[a:b], p, stops, t_max, ig)
+        rows = J * N1 + I
+        todo = []
+        state = {"done": 0}
+
+        def put(key, res, a, b):
             labels[J[a:b], I[a:b]] = res["label"]
             t_end[J[a:b], I[a:b]] = res["t_end"]
             status[J[a:b], I[a:b]] = res["status"]
             steps[J[a:b], I[a:b]] = res["n_steps"]
+            state["done"] += b - a
             if progress:
-                progress(f"refinement level {lev}", b, X0.shape[0])
+                progress(f"refinement level {lev}", state["done"], rows.size)
+
+        spans = {}
+        for t, (a, b) in enumerate(tile_ranges(rows.size, tile)):
+            key = f"L{lev}_{t:06d}"
+            spans[key] = (a, b)
+            old = done_tiles.get(key)
+            if old is not None and np.array_equal(old.get("rows", ()), rows[a:b]):
+                put(key, old, a, b)
+            else:
+                todo.append((key, rows[a:b]))
+
+        def on_done(key, res):
+            a, b = spans[key]
+            put(key, res, a, b)
+            counted["computed"] += b - a
+            if on_tile is not None:
+                on_tile(key, dict(res, rows=rows[a:b]))
+
+        execute(problem, todo, on_done)
         level[J, I] = lev
         per_level.append(int(J.size))
 
@@ -140,7 +176,9 @@ def refined_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: in
         run(J, I, lev + 1)
     elapsed = time.perf_counter() - t0
     filled = _fill(labels, level, L, n1, n2)
-    return RefinedMap(u, v, labels, filled, level, t_end, status, steps, elapsed, L, (n1, n2), per_level)
+    rm = RefinedMap(u, v, labels, filled, level, t_end, status, steps, elapsed, L, (n1, n2), per_level)
+    rm.computed = counted["computed"]
+    return rm
 
 
 def _counts(self) -> dict[int, int]:
@@ -164,4 +202,3 @@ RefinedMap.mean_time = _mean_time
 RefinedMap.n_nodes = property(lambda self: self.n_integrated)
 RefinedMap.nodes_per_second = property(lambda self: self.n_integrated / self.elapsed if self.elapsed > 0 else 0.0)
 RefinedMap.rerun = 0
-RefinedMap.computed = property(lambda self: self.n_integrated)
