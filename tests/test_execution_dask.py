@@ -70,3 +70,20 @@ def test_dask_without_address_is_refused_before_work(cli, tmp_path):
             "execution.backend=dask")
     assert r.exit_code == 2
     assert "execution.address" in r.output
+
+
+def test_dask_scheduling_ensemble_equals_local(cli, tmp_path, write_study, cluster):
+    """The scheduled loop's map and random-start ensemble on the cluster (tiles of 16 rows):
+    every CSV equal to the local run's (planar study of test_scheduling_study)."""
+    from test_scheduling_study import GOOD
+
+    study = write_study(GOOD.format(name="sched", h=1.5))
+    local, dask = tmp_path / "local", tmp_path / "dask"
+    assert cli("run", study, "--out", local, "--quiet").exit_code == 0
+    r = cli("run", study, "--out", dask, "--quiet", "--set", "execution.tile=16", "--scheduler",
+            cluster.scheduler_address)
+    assert r.exit_code == 0, r.output
+    names = sorted(f.name for f in local.glob("*.csv"))
+    assert "ensemble.csv" in names or len(names) >= 3, names
+    for name in names:
+        assert (dask / name).read_bytes() == (local / name).read_bytes(), name

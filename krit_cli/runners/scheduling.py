@@ -162,7 +162,16 @@ def _ellipsoid_in_region(eq, rings, i, j, shift) -> float:
 
 @register_runner("scheduling")
 def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
-    """Compute a scheduling study (see module docstring)."""
+    """Compute a scheduling study (see module docstring); the scheduled map and the ensemble
+    run on the backend of the study's ``execution`` block (krit_cli.execution)."""
+    from ..execution import open_executor
+
+    with open_executor(loaded.study.execution, loaded, loaded.model.funcs) as executor:
+        return _run(loaded, progress, executor)
+
+
+def _run(loaded, progress, executor) -> SchedulingResult:
+    from ..execution.problems import scheduled_ensemble_tiled
     from ..numerics.basins import domains as B
     from ..numerics.core.newton import newton_equilibrium
     from ..numerics.scheduling import regions as R
@@ -251,7 +260,8 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
         plane = B.SectionPlane.axes(xe, i, j)
         u, v, X0 = plane.grid((to_internal(u0, qi.unit), to_internal(u1, qi.unit)),
                               (to_internal(v0, qj.unit), to_internal(v1, qj.unit)), mp.resolution[0], mp.resolution[1])
-        ens = S.scheduled_ensemble(model.funcs, X0, p, sched, T, converge=conv, progress=progress, **kw)
+        ens = scheduled_ensemble_tiled(executor, X0, p, sched, T, converge=conv, tile=_tile(study, executor, X0),
+                                       progress=progress, **kw)
         shape = (len(v), len(u))
         result.scheduled_map = dict(u=u, v=v, ens=ens, shape=shape, n=int(X0.shape[0]),
                                     converged=int(ens.converged.sum()))
@@ -261,7 +271,7 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
                                    f"equilibrium within {T:g} s")
         result.timings["scheduled map"] = ens.elapsed
     if study.checks.ensemble is not None:
-        result.ensemble = _ensemble(study, model, p, sched, xe, conv, kw, progress)
+        result.ensemble = _ensemble(study, model, p, sched, xe, conv, kw, progress, executor)
         e = result.ensemble
         if e["converged"] < e["n"]:
             result.failures.append(f"scheduled loop: {e['n'] - e['converged']} of {e['n']} random starts do not "
@@ -304,7 +314,14 @@ def _orbit_check(study, model, orb, p_in, conv, kw, sched) -> dict:
             "inside": sched.distance(X0) < 0}
 
 
-def _ensemble(study, model, p, sched, xe, conv, kw, progress) -> dict:
+def _tile(study, executor, X0) -> int:
+    """Rows per tile: the study's on a cluster; locally all rows in one parallel run (no tile
+    is kept on disk for a scheduling study, and one run balances the threads best)."""
+    return study.execution.tile if executor.backend != "local" else max(1, len(X0))
+
+
+def _ensemble(study, model, p, sched, xe, conv, kw, progress, executor) -> dict:
+    from ..execution.problems import scheduled_ensemble_tiled
     from ..numerics.scheduling import switched as S
 
     e = study.checks.ensemble
@@ -315,7 +332,8 @@ def _ensemble(study, model, p, sched, xe, conv, kw, progress) -> dict:
         half[model.state_index(key)] = to_internal(float(w), q.unit)
     X0 = xe + rng.uniform(-1.0, 1.0, size=(e.starts, model.n_states)) * half
     T = study.integration.t_max
-    ens = S.scheduled_ensemble(model.funcs, X0, p, sched, T, converge=conv, progress=progress, **kw)
+    ens = scheduled_ensemble_tiled(executor, X0, p, sched, T, converge=conv, tile=_tile(study, executor, X0),
+                                   progress=progress, **kw)
     conv_ok = ens.converged
     # the largest excursion: re-integrated runs (slowest, failing, random) with dense samples
     order = np.argsort(-np.where(conv_ok, ens.t, np.inf))

@@ -15,7 +15,7 @@ from typing import Literal, Optional
 
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
-from .basin import AttractorSpec, IntegrationSpec, NeighbourhoodSpec
+from .basin import AttractorSpec, ExecutionSpec, IntegrationSpec, NeighbourhoodSpec
 from .common import Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
 
@@ -133,6 +133,7 @@ class SchedulingStudy(StudyBase):
     neighbourhoods: NeighbourhoodSpec = Field(default_factory=NeighbourhoodSpec)
     newton_tol: PositiveFloat = Field(1e-10, description="Newton tolerance [internal units of dx/dt]")
     title: Optional[str] = Field(None, description="figure title prefix")
+    execution: ExecutionSpec = Field(default_factory=ExecutionSpec)
 
     def check(self, model) -> list[tuple[Loc, str]]:
         errors = super().check(model)
