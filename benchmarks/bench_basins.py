@@ -2,6 +2,16 @@
 figures; not a timed test).
 
     python benchmarks/bench_basins.py [--coarse 33] [--levels 3] [--sample 48]
+    python benchmarks/bench_basins.py --dask [--nodes 24] [--tile 16]
+
+``--dask``: the Dask backend's scaling (issue 10 target: two local worker processes give at
+least 1.8x the throughput of one on the same map, measured in one run). The attractors of
+figure 11 are found once on a 9 x 9 map in this process; then the same --nodes x --nodes grid
+goes, in tiles of --tile nodes, to a LocalCluster of one worker process and then to one of two
+(processes=True, threads_per_worker=1, one numba thread per tile), each warmed up first (its
+numba cache loaded, the model built) and checked to give the same labels. Printed: nodes/s of
+each, their ratio, CPU-seconds per node on the workers (from the tiles' process times) and
+their ratio, and the load average before and after.
 
 Defaults: coarse 33 x 33, 3 levels = a 257 x 257 lattice (the resolution of a 256 x 256 grid).
 Reports, for the whole ``krit run`` pipeline (discovery from the nodes, then the refined map):
@@ -29,12 +39,71 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 
+def _dask_run(n_workers, problem, todo, ref):
+    """(seconds, worker stats, labels) of the tiles on a fresh LocalCluster of n_workers processes."""
+    from distributed import LocalCluster
+
+    from krit_cli.execution.dask_backend import DaskExecutor
+
+    with LocalCluster(processes=True, n_workers=n_workers, threads_per_worker=1, dashboard_address=None) as lc:
+        with DaskExecutor(lc.scheduler_address, ref, tile_timeout=3600.0) as ex:
+            warm = [(f"warm{k}", todo[k][1][:2]) for k in range(n_workers)]
+            ex(problem, warm, lambda k, r: None)  # each worker: model built, numba cache loaded
+            ex.client.run(lambda: None)
+            ex.stats.clear()
+            out = {}
+            t0 = time.perf_counter()
+            ex(problem, todo, lambda k, r: out.__setitem__(k, r["label"]))
+            dt = time.perf_counter() - t0
+            return dt, list(ex.stats), np.concatenate([out[k] for k, _ in todo])
+
+
+def dask_benchmark(a) -> None:
+    from krit_cli.execution import model_ref
+    from krit_cli.numerics.basins.maps import NodeProblem, stop_set, tile_ranges
+    from krit_cli.runners.basin import _ig, run
+    from krit_cli.schema import load_study
+
+    loaded = load_study(ROOT / "studies" / "fig11_basins.yaml", ["section.resolution=[9, 9]", "section.refine.levels=0"])
+    res = run(loaded)
+    s = loaded.study
+    print(f"fig11 attractors (9 x 9 discovery map): {[a_.name for a_ in res.attractors]}")
+    bm = res.map
+    u = np.linspace(bm.u[0], bm.u[-1], a.nodes)
+    v = np.linspace(bm.v[0], bm.v[-1], a.nodes)
+    problem = NodeProblem(res.plane, u, v, np.ascontiguousarray(res.p), stop_set(res.attractors, s.neighbourhoods.hits),
+                          float(s.integration.t_max), _ig(s))
+    N = u.size * v.size
+    todo = [(k, np.arange(x, y, dtype=np.int64)) for k, (x, y) in enumerate(tile_ranges(N, a.tile))]
+    ref = model_ref(loaded)
+    load0 = open("/proc/loadavg").read().split()[:3]
+    t1, st1, lab1 = _dask_run(1, problem, todo, ref)
+    t2, st2, lab2 = _dask_run(2, problem, todo, ref)
+    load1 = open("/proc/loadavg").read().split()[:3]
+    assert np.array_equal(lab1, lab2), "1 and 2 workers gave different labels"
+    cpu1 = sum(m[1] for m in st1) / N
+    cpu2 = sum(m[1] for m in st2) / N
+    print(f"grid {a.nodes} x {a.nodes} = {N} nodes in {len(todo)} tiles of {a.tile}; labels equal: True; "
+          f"counts {dict(zip(*np.unique(lab1, return_counts=True)))}")
+    print(f"  1 worker : {t1:.2f} s, {N / t1:.1f} nodes/s, {1e3 * cpu1:.1f} ms CPU per node, workers {len({m[0] for m in st1})}")
+    print(f"  2 workers: {t2:.2f} s, {N / t2:.1f} nodes/s, {1e3 * cpu2:.1f} ms CPU per node, workers {len({m[0] for m in st2})}")
+    print(f"  throughput ratio 2/1 = {t1 / t2:.2f} (target >= 1.8); CPU per node ratio 2/1 = {cpu2 / cpu1:.2f}; "
+          f"cores the workers got: {cpu1 * N / t1:.2f} (1 worker), {cpu2 * N / t2:.2f} (2 workers)")
+    print(f"  load average before {' '.join(load0)}, after {' '.join(load1)}; {os.cpu_count()} cpus")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--coarse", type=int, default=33)
     ap.add_argument("--levels", type=int, default=3)
     ap.add_argument("--sample", type=int, default=48)
+    ap.add_argument("--dask", action="store_true", help="the Dask backend: 1 vs 2 local worker processes")
+    ap.add_argument("--nodes", type=int, default=24, help="--dask: grid nodes per axis")
+    ap.add_argument("--tile", type=int, default=16, help="--dask: nodes per tile")
     a = ap.parse_args()
+    if a.dask:
+        dask_benchmark(a)
+        return
 
     from bench_ensemble import rhs_call_cost_loop
 
