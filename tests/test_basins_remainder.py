@@ -60,3 +60,22 @@ def test_planar_certified_set_converges():
     # the certified set lies inside the true domain: the saddle (1, 1) is outside it
     x_s = np.array([1.0, 1.0])
     assert x_s @ P @ x_s > c.level
+
+
+def test_certified_neighbourhoods_give_the_same_lorenz_labels(cli, tmp_path):
+    """neighbourhoods.equilibrium_level: certified (smaller, certified ellipsoids of C+ and C-)
+    labels every node of a 12 x 12 Lorenz map as the sampled ellipsoids do."""
+    import csv
+
+    from conftest import STUDIES
+
+    labels = {}
+    for mode in ("sampled", "certified"):
+        out = tmp_path / mode
+        r = cli("run", STUDIES / "basin_lorenz.yaml", "--out", out, "--quiet", "--set", "section.resolution=[12, 12]",
+                "--set", f"neighbourhoods.equilibrium_level={mode}")
+        assert r.exit_code == 0, r.output
+        labels[mode] = [row["attractor"] for row in csv.DictReader(open(out / "basin.csv"))]
+        if mode == "certified":
+            assert "remainder-certified level" in r.output
+    assert labels["certified"] == labels["sampled"] and len(labels["sampled"]) == 144

@@ -120,12 +120,46 @@ def attractor_fingerprint(model, atts) -> list[str]:
     return out
 
 
-def _tile_hook(loaded, model):
+def _certifier(study, model, p, r_max):
+    """With ``neighbourhoods.equilibrium_level: certified``: a function that gives every
+    equilibrium attractor the remainder-certified ellipsoid (numerics/basins/remainder.py) in
+    place of the sampled one, before the map; None otherwise."""
+    nb = study.neighbourhoods
+    if nb.equilibrium_level != "certified":
+        return None
+
+    def certify(atts):
+        from ..numerics.basins.neighbourhoods import _jacobian
+        from ..numerics.basins.remainder import best_certificate
+
+        for a in atts:
+            if a.kind != "equilibrium" or getattr(a, "certificate", None) is not None:
+                continue
+            P, c = best_certificate(model.funcs, a.x, p, _jacobian(model.funcs, a.x, p), r_max=r_max, safety=nb.safety)
+            a.certificate = c
+            if c is None or not c.level > 0:
+                a.level = 0.0
+                a.notes.append("no remainder-certified Lyapunov level (the Jacobian deviation exceeds safety q/2 at "
+                               "the smallest sampled radius): no node can enter its neighbourhood")
+                continue
+            old = a.size
+            a.P, a.level = P, float(c.level)
+            a.notes.append(f"remainder-certified level {c.level:.6g} (q = {c.q:.4g}, sampled max ||B|| = {c.beta:.4g}, "
+                           f"decay rate of V >= {c.rate:.4g} 1/s; smallest semi-axis {a.size:.4g}, sampled "
+                           f"ellipsoid {old:.4g}); assumes {c.assumption}")
+
+    return certify
+
+
+def _tile_hook(loaded, model, certify=None):
     """``atts -> (done_tiles, on_tile)`` from the tile store the CLI attached to ``loaded``
-    (``loaded.tile_store``: finished tiles on disk, krit run --resume); none: nothing kept."""
+    (``loaded.tile_store``: finished tiles on disk, krit run --resume); none: nothing kept.
+    ``certify(atts)`` (:func:`_certifier`) runs first, once the attractors of the map are known."""
     store = getattr(loaded, "tile_store", None)
 
     def hook(atts, disc):
+        if certify is not None:
+            certify(atts)
         if store is None:
             return None, None
         done = store.begin(attractor_fingerprint(model, atts))
@@ -191,6 +225,7 @@ def _run(loaded, progress, executor) -> BasinResult:
     r_max = nb.r_max if nb.r_max is not None else max(u_rng[1] - u_rng[0], v_rng[1] - v_rng[0])
     t0 = time.perf_counter()
     n1, n2 = s.resolution
+    certify = _certifier(study, model, p, r_max)
 
     bm = None
     refine = s.refine.levels > 0
@@ -206,7 +241,7 @@ def _run(loaded, progress, executor) -> BasinResult:
                                          hits=nb.hits, safety=nb.safety, contraction=nb.contraction,
                                          progress=progress)
         atts, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, disc.attractors, ig, ds, r_max, disc,
-                                progress, _tile_hook(loaded, model), executor)
+                                progress, _tile_hook(loaded, model, certify), executor)
         result.discovery = disc
         result.warnings += [f"discovery: {msg}" for msg in disc.notes]
     elif study.discover:
@@ -221,7 +256,7 @@ def _run(loaded, progress, executor) -> BasinResult:
                                             equilibrium_seeds=seeds, t_max=study.integration.t_max, ig=ig, ds=ds,
                                             hits=nb.hits, r_max=r_max, safety=nb.safety,
                                             contraction=nb.contraction, tile=study.execution.tile,
-                                            tile_hook=_tile_hook(loaded, model), progress=progress,
+                                            tile_hook=_tile_hook(loaded, model, certify), progress=progress,
                                             discovery=_cached_discovery(loaded), executor=executor)
         result.discovery = disc
         result.warnings += [f"discovery: {msg}" for msg in disc.notes]
@@ -279,10 +314,10 @@ def _run(loaded, progress, executor) -> BasinResult:
 
     if bm is None and refine:
         _, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, None, r_max, None, progress,
-                             _tile_hook(loaded, model), executor)
+                             _tile_hook(loaded, model, certify), executor)
     if bm is None:
         progress("integrating the grid", 0, n1 * n2)
-        done, on_tile = _tile_hook(loaded, model)(atts, None)
+        done, on_tile = _tile_hook(loaded, model, certify)(atts, None)
         bm = B.basin_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, atts, t_max=study.integration.t_max, ig=ig,
                          hits=nb.hits, progress=progress, tile=study.execution.tile, done_tiles=done,
                          on_tile=on_tile, executor=executor)

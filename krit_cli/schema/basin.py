@@ -122,6 +122,10 @@ class NeighbourhoodSpec(Strict):
     )
     contraction: float = Field(0.9, gt=0.0, lt=1.0, description="required Poincare-map contraction on the disc [-]")
     hits: PositiveInt = Field(2, le=1000, description="consecutive secant-disc crossings that mean 'entered an orbit' [count]")
+    equilibrium_level: Literal["sampled", "certified"] = Field(
+        "sampled", description="sampled: the Lyapunov level where sampled dV/dt < 0 (x safety); certified: the level "
+        "certified against the nonlinear remainder (krit_cli.numerics.basins.remainder; far smaller for the fighter)"
+    )
 
 
 class ExecutionSpec(Strict):
