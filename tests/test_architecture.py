@@ -174,3 +174,16 @@ def test_numerics_function_size():
                 if n > MAX_FUNCTION_LINES and key not in FUNCTION_EXCEPTIONS:
                     too_long.append(f"{key}: {n} lines")
     assert too_long == []
+
+
+def test_execution_imports_only_numerics_models_and_the_cluster_libraries():
+    """krit_cli/execution (backends) sits beside the runners: numerics, models, numpy/numba,
+    the standard library and dask/distributed; never schema, runners, reports or the CLI."""
+    def rule(me, mod):
+        top = mod.split(".")[0]
+        if top in NUMERIC_LIBS or top in STDLIB or top in ("dask", "distributed"):
+            return None
+        if _is(mod, "krit_cli.numerics") or _is(mod, "krit_cli.models") or _is(mod, "krit_cli.execution"):
+            return None
+        return "execution may import numerics, models, dask/distributed and the standard library"
+    assert _violations("execution", rule) == []
