@@ -87,3 +87,38 @@ def test_dask_scheduling_ensemble_equals_local(cli, tmp_path, write_study, clust
     assert "ensemble.csv" in names or len(names) >= 3, names
     for name in names:
         assert (dask / name).read_bytes() == (local / name).read_bytes(), name
+
+
+def test_cluster_lost_mid_run_exits_1_and_resume_finishes_locally(cli, tmp_path):
+    """The whole cluster (scheduler and worker) goes away after a few tiles: exit 1 within the
+    timeouts, the finished tiles kept; --resume on the local backend finishes the map, equal byte
+    for byte to an uninterrupted local run."""
+    import threading
+    import time
+
+    out, ref = tmp_path / "x", tmp_path / "ref"
+    stage = tmp_path / ".x.tiles"
+    lc = distributed.LocalCluster(processes=True, n_workers=1, threads_per_worker=1, dashboard_address=None)
+
+    def kill_after_tiles():
+        t0 = time.monotonic()
+        while len(list(stage.glob("tile_*.npz"))) < 2 and time.monotonic() - t0 < 300:
+            time.sleep(0.01)
+        lc.close()
+
+    th = threading.Thread(target=kill_after_tiles)
+    th.start()
+    sets = ["--set", "section.resolution=[24, 24]", "--set", "execution.tile=24"]
+    r = cli("run", STUDIES / "basin_lorenz.yaml", "--out", out, "--quiet", *sets, "--scheduler", lc.scheduler_address,
+            "--set", "execution.connect_timeout=5", "--set", "execution.tile_timeout=60")
+    th.join()
+    assert r.exit_code == 1, r.output
+    assert "finished tiles kept" in r.output
+    kept = len(list(stage.glob("tile_*.npz")))
+    assert 2 <= kept < 24, kept
+    assert not out.exists()
+    r = cli("run", STUDIES / "basin_lorenz.yaml", "--out", out, "--quiet", *sets, "--resume")
+    assert r.exit_code == 0, r.output
+    assert f"resumed: {kept} finished tile(s) loaded" in r.output
+    assert cli("run", STUDIES / "basin_lorenz.yaml", "--out", ref, "--quiet", *sets).exit_code == 0
+    assert (out / "basin.csv").read_bytes() == (ref / "basin.csv").read_bytes()
