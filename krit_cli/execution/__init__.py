@@ -83,7 +83,6 @@ class _Local:
     """The local backend as a context manager (nothing to open or close)."""
 
     backend = "local"
-    stats: list = []
 
     def __init__(self, funcs):
         from ..numerics.basins.maps import local_executor
