@@ -1,0 +1,471 @@
+"""Period-doubling (PD) and Neimark-Sacker (NS) curves of closed orbits in two parameters.
+
+Discretisation and Phi(U, T, a, b) = 0 (collocation, periodicity, integral phase condition) as in
+:mod:`.cycles` (the LPC curves): N mesh intervals, m Gauss points, node values U (N m + 1, n).
+
+Defining systems (minimally augmented; Doedel, Govaerts & Kuznetsov, SIAM J. Numer. Anal. 41,
+2003, sec. 4-5; Govaerts, Kuznetsov & Dhooge, SIAM J. Sci. Comput. 27, 2005; MATCONT's ``PD_`` /
+``NS_`` cycle curves; BifurcationKit's ``NSMAProblem`` for the complex NS form). K(z, theta) is
+the collocation discretisation of the variational problem
+
+    v' - T f_x(x(t), p) v = 0,    v(1) - mu v(0) = 0,    mu = -1 (PD),  mu = e^{i theta} (NS),
+
+a square ((N m + 1) n) matrix, singular exactly when mu is a Floquet multiplier of the
+discretised orbit. The test function g (real for PD, complex for NS) is the last component of
+
+    [ K    b ] [ v ]   [ 0 ]
+    [ c^H  0 ] [ g ] = [ 1 ],
+
+with the border b in the boundary rows (the left null vector of the monodromy M - mu I) and
+c^H v = c0^H v(0) (c0 its right null vector); both updated after every converged point. The
+curve is  Phi = 0,  g = 0  in z = (U, T, a, b) for PD and  Phi = 0, Re g = Im g = 0  in
+z = (U, T, a, b, theta) for NS (kappa = cos theta is reported). Gradient:
+g_z = -w^H K_z v, with [w; .] the solution of the conjugate-transposed system for e_last. The
+collocation rows of K are the U-derivative of the collocation residual C, so by the symmetry
+of C_zz, w^H (C_U)_z v = d/d eps [C_z(z + eps v)^T conj(w)] at eps = 0 (one forward difference
+of the Phi Jacobian per real direction, Re v and Im v); the boundary rows give
+g_theta = i e^{i theta} conj(w_bc) . v(0). Newton and the tangent solve the sparse square system
+[Phi_z; g_z; tangent] (SuperLU; the dense rows scaled down so that they are eliminated last).
+
+Ends: the curve leaves the (a, b) window; NS: theta -> 0 (kappa -> 1, the 1:1 resonance R1) or
+theta -> pi (kappa -> -1, R2, where an NS curve meets a PD curve): the curve stops at
+theta = ``theta_min`` (or pi - ``theta_min``), located by Newton at that fixed theta; strong
+resonances R3 (theta = 2 pi / 3) and R4 (theta = pi / 2) on the way are located the same way
+(codimension-2 points, the curve goes on); the amplitude falls below ``amplitude_min``; the
+period exceeds ``period_max`` (homoclinic approach); the corrector fails at ``ds_min``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cycles import _fd_step, _signed_overlap, _System  # noqa: F401  (one discretisation for LPC / PD / NS)
+
+KIND_PD = "pd"
+KIND_NS = "ns"
+#: strong resonances located on NS curves: name -> theta
+RESONANCES = {"R3": 2.0 * np.pi / 3.0, "R4": np.pi / 2.0}
+
+
+@dataclass
+class CycleBifSettings:
+    """Controls of PD / NS curve continuation (internal units; the arclength norm as for LPC
+    curves, sqrt(int |dx|^2 dt + da^2 + db^2), T and theta excluded)."""
+
+    ds: float = 0.02
+    ds_min: float = 1e-6
+    ds_max: float = 0.1
+    max_points: int = 300
+    newton_tol: float = 1e-10  # on the scaled |Phi|_inf, on |g| and on the update (relative to 1 + |z|_inf)
+    max_newton_iter: int = 10
+    pa_min: float = -np.inf
+    pa_max: float = np.inf
+    pb_min: float = -np.inf
+    pb_max: float = np.inf
+    amplitude_min: float = 1e-3
+    period_max: float = 1e3
+    step_growth: float = 1.3
+    fd_rel: float = 1e-6  # relative step of the directional differences in g_z
+    theta_min: float = 1e-2  # NS: the curve ends at theta = theta_min or pi - theta_min (R1 / R2) [rad]
+
+
+@dataclass
+class CycleBifPoint:
+    U: np.ndarray
+    T: float
+    pa: float
+    pb: float
+    theta: float  # NS: the multiplier angle [rad]; PD: pi
+    g: float  # |g| at the converged point
+    residual: float
+    iterations: int
+
+    @property
+    def kappa(self) -> float:
+        return float(np.cos(self.theta))
+
+    @property
+    def amplitude(self) -> float:
+        return float(np.max(self.U.max(axis=0) - self.U.min(axis=0)))
+
+
+@dataclass
+class CycleCodim2:
+    """A codimension-2 point on a PD / NS curve: ``name`` R1, R2 (end points at theta_min from
+    0 / pi), R3, R4 (strong resonances); ``index`` the curve point just before it."""
+
+    name: str
+    index: int
+    pa: float
+    pb: float
+    theta: float
+    T: float
+    located: bool
+    U: np.ndarray | None = None
+
+    @property
+    def kappa(self) -> float:
+        return float(np.cos(self.theta))
+
+
+@dataclass
+class CycleBifCurve:
+    """One direction of a PD or NS curve. ``end`` in {"left_plane", "r1", "r2", "small_amplitude",
+    "homoclinic", "closed", "max_points", "stopped_early", "start_failed"}."""
+
+    kind: str
+    ia: int
+    ib: int
+    mesh: np.ndarray
+    ncol: int
+    points: list[CycleBifPoint]
+    end: str
+    message: str
+    special: list[CycleCodim2] = field(default_factory=list)
+    p: np.ndarray | None = None
+    factorizations: int = 0
+
+    @property
+    def pa(self) -> np.ndarray:
+        return np.array([q.pa for q in self.points])
+
+    @property
+    def pb(self) -> np.ndarray:
+        return np.array([q.pb for q in self.points])
+
+    @property
+    def periods(self) -> np.ndarray:
+        return np.array([q.T for q in self.points])
+
+    @property
+    def thetas(self) -> np.ndarray:
+        return np.array([q.theta for q in self.points])
+
+    @property
+    def n_points(self) -> int:
+        return len(self.points)
+
+
+class _Bif:
+    """The bordered test-function system of one curve kind on a :class:`cycles._System`."""
+
+    def __init__(self, sysm: _System, kind: str):
+        self.s, self.kind = sysm, kind
+        self.nt = 1 if kind == KIND_PD else 2  # real test-function rows
+        self.nz = sysm.Nu + 2 + (kind == KIND_NS)  # unknowns (U, T, a, b[, theta])
+        self.ncr = sysm.N * sysm.m * sysm.n  # collocation rows
+        self.dtype = np.float64 if kind == KIND_PD else np.complex128
+        rng = np.random.default_rng(2024)
+        n = sysm.n
+        self.b0 = rng.standard_normal(n).astype(self.dtype)
+        self.c0 = rng.standard_normal(n).astype(self.dtype)
+        self.W = np.concatenate([sysm.W, np.zeros(self.nz - sysm.Nu - 2)])
+        self.factorizations = 0
+
+    def mu(self, theta):
+        return -1.0 if self.kind == KIND_PD else np.exp(1j * theta)
+
+    def matrix(self, J, theta):
+        """[[K, b], [c^H, 0]] as CSC (size nU + 1)."""
+        from scipy.sparse import csc_matrix
+
+        s, n, ncr, nU = self.s, self.s.n, self.ncr, self.s.nU
+        sel = (J.row < ncr) & (J.col < nU)
+        a = np.arange(n)
+        rows = np.concatenate([J.row[sel], ncr + a, ncr + a, ncr + a, np.full(n, nU)])
+        cols = np.concatenate([J.col[sel], s.N * s.m * n + a, a, np.full(n, nU), a])
+        vals = np.concatenate([J.data[sel].astype(self.dtype), np.ones(n, self.dtype),
+                               np.full(n, -self.mu(theta), self.dtype), self.b0, np.conj(self.c0)])
+        return csc_matrix((vals, (rows, cols)), shape=(nU + 1, nU + 1))
+
+    def test(self, z, J, theta):
+        """(g, v, w) at z: g the test function, v / w the right / left solutions (length nU)."""
+        from scipy.sparse.linalg import splu
+
+        nU = self.s.nU
+        lu = splu(self.matrix(J, theta), permc_spec="COLAMD")
+        self.factorizations += 1
+        e = np.zeros(nU + 1, self.dtype)
+        e[nU] = 1.0
+        x = lu.solve(e)
+        y = lu.solve(e, trans="H")
+        return x[nU], x[:nU], y[:nU]
+
+    def gradient(self, z, J, theta, v, w, fd_rel):
+        """Rows of g_z (real: PD (1, nz); NS (2, nz) for Re, Im) by the difference of module doc."""
+        s = self.s
+        wpad = np.zeros(s.Nu, self.dtype)
+        wpad[: self.ncr] = w[: self.ncr]
+        cw = np.conj(wpad)
+        zr = z[: s.Nu + 2]
+        base = J.T @ cw
+        gz = np.zeros(self.nz, np.complex128)
+        parts = [(v.real, 1.0)] if self.kind == KIND_PD else [(v.real, 1.0), (v.imag, 1j)]
+        for d, fac in parts:
+            dh = np.concatenate([d, np.zeros(3)])
+            if not np.any(dh):
+                continue
+            eps = _fd_step(fd_rel, zr, dh)
+            _, Jp = s.phi(zr + eps * dh)
+            gz[: s.Nu + 2] -= fac * (Jp.T @ cw - base) / eps
+        if self.kind == KIND_PD:
+            return gz.real[None, :]
+        n = s.n
+        wbc = w[self.ncr: self.ncr + n]
+        gz[-1] = 1j * np.exp(1j * theta) * (np.conj(wbc) @ v[:n])
+        return np.vstack([gz.real, gz.imag])
+
+    def update_borders(self, v, w):
+        n, ncr = self.s.n, self.ncr
+        c0 = v[:n]
+        b0 = w[ncr: ncr + n]
+        if np.linalg.norm(c0) > 0 and np.linalg.norm(b0) > 0 and np.all(np.isfinite(c0)) and np.all(np.isfinite(b0)):
+            self.c0 = (c0 / np.linalg.norm(c0)).astype(self.dtype)
+            self.b0 = (b0 / np.linalg.norm(b0)).astype(self.dtype)
+
+    def gvec(self, g):
+        return np.array([g.real]) if self.kind == KIND_PD else np.array([g.real, g.imag])
+
+    def theta_of(self, z):
+        return np.pi if self.kind == KIND_PD else float(z[-1])
+
+    def newton_matrix(self, J, G, tw):
+        """[Phi_z 0; G; tw^T] (square nz) in CSC, the dense rows scaled; returns (A, row scale)."""
+        from scipy.sparse import csc_matrix
+
+        s, nz = self.s, self.nz
+        rsc = np.ones(nz)
+        rsc[s.Nu - 1] = 1e-6 / max(np.abs(s.phw).max(), 1e-300)
+        for k in range(self.nt + 1):
+            row = G[k] if k < self.nt else tw
+            rsc[s.Nu + k] = 1e-6 / max(np.abs(row).max(), 1e-300)
+        dense = np.vstack([G, tw[None, :]])
+        r = np.concatenate([J.row, np.repeat(np.arange(s.Nu, nz), nz)])
+        c = np.concatenate([J.col, np.tile(np.arange(nz), self.nt + 1)])
+        d = np.concatenate([J.data, dense.ravel()])
+        return csc_matrix((d * rsc[r], (r, c)), shape=(nz, nz)), rsc
+
+
+def _eval(bif, z, s):
+    """(F, J, g, v, w, G) at z, or None if not finite."""
+    sysm = bif.s
+    F, J = sysm.phi(z[: sysm.Nu + 2])
+    if not np.all(np.isfinite(F)):
+        return None
+    theta = bif.theta_of(z)
+    try:
+        g, v, w = bif.test(z, J, theta)
+    except RuntimeError:  # exactly singular bordered matrix
+        return None
+    if not (np.isfinite(g) and np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
+        return None
+    G = bif.gradient(z, J, theta, v, w, s.fd_rel)
+    return F, J, g, v, w, G
+
+
+def _newton(bif, z, tw, arc_target, s: CycleBifSettings):
+    """Newton on (Phi, g, tw . z = arc_target). Returns (z, ok, iterations, data at z)."""
+    from scipy.sparse.linalg import splu
+
+    sysm = bif.s
+    dz_small = False
+    for it in range(1, s.max_newton_iter + 2):
+        ev = _eval(bif, z, s)
+        if ev is None:
+            return z, False, it, None
+        F, J, g, v, w, G = ev
+        gv = bif.gvec(g)
+        if dz_small and sysm.scaled(F, z[: sysm.Nu + 2]) <= s.newton_tol and np.abs(gv).max() <= s.newton_tol:
+            return z, True, it - 1, ev
+        if it > s.max_newton_iter:
+            break
+        A, rsc = bif.newton_matrix(J, G, tw)
+        try:
+            lu = splu(A, permc_spec="COLAMD")
+        except RuntimeError:
+            return z, False, it, None
+        bif.factorizations += 1
+        rhs = -np.concatenate([F, gv, [tw @ z - arc_target]])
+        dz = lu.solve(rhs * rsc)
+        if not np.all(np.isfinite(dz)):
+            return z, False, it, None
+        z = z + dz
+        dz_small = np.abs(dz).max() <= s.newton_tol * (1.0 + np.abs(z).max())
+    return z, False, s.max_newton_iter, None
+
+
+def _tangent(bif, ev, tw_prev):
+    """Tangent at a converged point: [Phi_z; g_z; tw_prev^T] t = e_last, W-normalised."""
+    from scipy.sparse.linalg import splu
+
+    _, J, _, _, _, G = ev
+    A, rsc = bif.newton_matrix(J, G, tw_prev)
+    e = np.zeros(bif.nz)
+    e[-1] = 1.0
+    t = splu(A, permc_spec="COLAMD").solve(e * rsc)
+    bif.factorizations += 1
+    return t / np.sqrt(t @ (bif.W * t))
+
+
+def _point(bif, z, ev, it) -> CycleBifPoint:
+    sysm = bif.s
+    U, T, p = sysm.split(z[: sysm.Nu + 2])
+    F, _, g, _, _, _ = ev
+    return CycleBifPoint(U.copy(), T, float(p[sysm.ia]), float(p[sysm.ib]), bif.theta_of(z), float(abs(g)),
+                         sysm.scaled(F, z[: sysm.Nu + 2]), int(it))
+
+
+def _at_theta(bif, z, theta, s):
+    """Newton with theta fixed (NS): (z, ok, data)."""
+    tw = np.zeros(bif.nz)
+    tw[-1] = 1.0
+    z0 = z.copy()
+    z0[-1] = theta
+    z1, ok, it, ev = _newton(bif, z0, tw, theta, s)
+    return z1, ok, ev
+
+
+def _codim2(bif, name, index, z, ok, ev) -> CycleCodim2:
+    sysm = bif.s
+    U, T, p = sysm.split(z[: sysm.Nu + 2])
+    return CycleCodim2(name, index, float(p[sysm.ia]), float(p[sysm.ib]), bif.theta_of(z), float(T), bool(ok),
+                       U.copy() if ok else None)
+
+
+def continue_cycle_bif_curve(funcs, kind: str, mesh, U, T, p, ia: int, ib: int, ncol: int,
+                             settings: CycleBifSettings | None = None, *, theta: float | None = None,
+                             direction: int = 1) -> CycleBifCurve:
+    """PD (``kind`` "pd") or NS ("ns") curve in (p[ia], p[ib]) from a guess (mesh, U, T, p) near a
+    PD / NS point of the one-parameter family in p[ia] (the orbit of a PD / NS special point of
+    :func:`krit_cli.numerics.orbits.families.continue_orbits`); NS needs ``theta``, the angle of
+    the critical multiplier pair in (0, pi) (:func:`ns_angle`). ``direction`` = +1 starts with
+    d p[ib] / ds > 0. The start is first corrected at fixed p[ib]."""
+    if kind not in (KIND_PD, KIND_NS):
+        raise ValueError(f"kind must be 'pd' or 'ns', got {kind!r}")
+    if kind == KIND_NS and (theta is None or not 0.0 < theta < np.pi):
+        raise ValueError("an NS curve needs theta in (0, pi), the angle of the critical multiplier pair")
+    s = settings or CycleBifSettings()
+    U = np.ascontiguousarray(U, dtype=np.float64)
+    n = U.shape[1]
+    sysm = _System(funcs, mesh, ncol, n, p, ia, ib)
+    if U.shape[0] != sysm.nnodes:
+        raise ValueError(f"U has {U.shape[0]} nodes, the mesh and ncol need {sysm.nnodes}")
+    bif = _Bif(sysm, kind)
+    z = np.concatenate([U.ravel(), [T, p[ia], p[ib]], [theta] if kind == KIND_NS else []])
+    out = CycleBifCurve(kind, int(ia), int(ib), sysm.mesh.copy(), int(ncol), [], "start_failed", "", p=sysm.p.copy())
+    sysm.set_phase_reference(U)
+    ev = _eval(bif, z, s)
+    if ev is not None:  # borders from the generic ones to the null vectors of the guess
+        bif.update_borders(ev[3], ev[4])
+    tw = np.zeros(bif.nz)
+    tw[sysm.Nu + 1] = 1.0
+    z, ok, it, ev = _newton(bif, z, tw, z[sysm.Nu + 1], s)
+    if not ok:
+        out.message = (f"Newton on the {kind.upper()} start (at fixed second parameter) did not converge: is the guess "
+                       f"near a {kind.upper()} point?")
+        out.factorizations = bif.factorizations + sysm.factorizations
+        return out
+    out.points.append(_point(bif, z, ev, it))
+    bif.update_borders(ev[3], ev[4])
+    t = _tangent(bif, ev, tw)
+    if np.sign(t[sysm.Nu + 1]) != np.sign(direction):
+        t = -t
+    ds = s.ds
+    z_start = z.copy()
+    while True:
+        if len(out.points) >= s.max_points:
+            out.end, out.message = "max_points", "point budget used up"
+            break
+        sysm.set_phase_reference(z[: sysm.nU].reshape(sysm.nnodes, n))
+        tw = bif.W * t
+        z1, ok, it, ev1 = _newton(bif, z + ds * t, tw, tw @ z + ds, s)
+        if not ok:
+            ds *= 0.5
+            if ds < s.ds_min:
+                out.end, out.message = "stopped_early", "corrector failed at the minimum step"
+                break
+            continue
+        t1 = _tangent(bif, ev1, tw)
+        if t1 @ (bif.W * t) < 0:
+            t1 = -t1
+        zprev = z
+        z, t, ev = z1, t1, ev1
+        bif.update_borders(ev[3], ev[4])
+        if kind == KIND_NS and _ns_checks(bif, out, zprev, z, s):
+            break
+        pt = _point(bif, z, ev, it)
+        out.points.append(pt)
+        if it <= 3:
+            ds = min(ds * s.step_growth, s.ds_max)
+        if _end_checks(out, pt, sysm, s, z, z_start, ds):
+            break
+    out.factorizations = bif.factorizations + sysm.factorizations
+    return out
+
+
+def _ns_checks(bif, out, zprev, z, s) -> bool:
+    """Strong resonances between the last two points (located, kept) and the R1 / R2 ends
+    (located at theta_min from 0 / pi; the point there closes the curve). True: the curve ends."""
+    th0, th1 = float(zprev[-1]), float(z[-1])
+    k = len(out.points) - 1
+    for name, tr in RESONANCES.items():
+        if (th0 - tr) * (th1 - tr) < 0:
+            zr, ok, _ = _at_theta(bif, 0.5 * (zprev + z), tr, s)
+            out.special.append(_codim2(bif, name, k, zr, ok, None))
+    for name, lim, bad in (("R1", s.theta_min, th1 < s.theta_min), ("R2", np.pi - s.theta_min, th1 > np.pi - s.theta_min)):
+        if bad:
+            zr, ok, ev = _at_theta(bif, zprev, lim, s)
+            if ok:
+                out.points.append(_point(bif, zr, ev, 0))
+            out.special.append(_codim2(bif, name, k, zr, ok, None))
+            out.end = name.lower()
+            res = "1:1 (kappa -> 1)" if name == "R1" else "1:2 (kappa -> -1)"
+            out.message = (f"the multiplier angle theta reached {lim:.6g} rad: the NS curve approaches the {res} "
+                           f"resonance {name}" + ("" if ok else " (the point at that theta did not converge)"))
+            return True
+    return False
+
+
+def _end_checks(out, pt, sysm, s, z, z_start, ds) -> bool:
+    if not (s.pa_min <= pt.pa <= s.pa_max):
+        out.end, out.message = "left_plane", "left the range of the first parameter"
+        return True
+    if not (s.pb_min <= pt.pb <= s.pb_max):
+        out.end, out.message = "left_plane", "left the range of the second parameter"
+        return True
+    if pt.amplitude < s.amplitude_min:
+        out.end, out.message = "small_amplitude", f"the cycle amplitude fell below {s.amplitude_min:g}"
+        return True
+    if pt.T > s.period_max:
+        out.end, out.message = "homoclinic", f"period {pt.T:.6g} exceeds period_max: approach to a homoclinic orbit"
+        return True
+    W = sysm.W
+    d = (z - z_start)[: W.shape[0]]
+    if len(out.points) > 10 and np.sqrt(d @ (W * d)) < 0.5 * ds:
+        out.end, out.message = "closed", "the curve closed on itself"
+        return True
+    return False
+
+
+def ns_angle(multipliers, tol: float = 0.05) -> float | None:
+    """The angle in (0, pi) of the complex multiplier pair nearest the unit circle (None if
+    there is no complex pair within ``tol`` of it)."""
+    mu = np.asarray(multipliers, dtype=complex)
+    c = mu[mu.imag > 1e-9]
+    if c.size == 0:
+        return None
+    k = int(np.argmin(np.abs(np.abs(c) - 1.0)))
+    if abs(abs(c[k]) - 1.0) > tol:
+        return None
+    return float(np.angle(c[k]))
+
+
+def correct_cycle_bif_point(funcs, kind, mesh, U, T, p, ia, ib, ncol, settings: CycleBifSettings | None = None, *,
+                            theta=None) -> CycleBifPoint | None:
+    """Newton on the PD / NS system at fixed p[ib] from a guess; None if it fails."""
+    s = settings or CycleBifSettings()
+    c = continue_cycle_bif_curve(funcs, kind, mesh, U, T, p, ia, ib, ncol,
+                                 CycleBifSettings(**{**vars(s), "max_points": 1}), theta=theta)
+    return c.points[0] if c.points else None
