@@ -193,12 +193,12 @@ curves:
 @pytest.mark.parametrize("py,typ,pick,line,needle", [
     ("p2", "hopf", "LP1", 12, "a hopf curve starts from a Hopf point (H); the pick 'LP1' is not one"),
     ("p2", "fold", "{type: hopf, order: 1}", 12, "a fold curve starts from a fold point (LP)"),
-    ("p2", "fold", "Q7", 12, "expected a label LP<k>, H<k> or LPC<k>"),
+    ("p2", "fold", "Q7", 12, "expected a label LP<k>, H<k>, LPC<k>, PD<k> or NS<k>"),
     ("p2", "hopf", "LPC1", 12, "a hopf curve starts from a Hopf point (H); the pick 'LPC1' is not one"),
     ("p2", "lpc", "LPC1", 11, "an lpc curve starts from an LPC point of an orbit family: give start.line, "
                               "start.family"),
     ("p9", "fold", "LP1", 7, "unknown parameter 'p9'"),
-    ("p2", "pd", "LP1", 9, "not implemented yet"),
+    ("p2", "pd", "LP1", 11, "a pd curve starts from a PD point of an orbit family: give start.line, start.family"),
 ])
 def test_bad_input_exits_2_located(cli, write_study, tmp_path, py, typ, pick, line, needle):
     path = write_study(BAD.replace("PY", py).replace("TYPE", typ).replace("PICK", pick))

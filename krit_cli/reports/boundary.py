@@ -16,7 +16,9 @@ from .common import manifest as manifest_frame
 
 TYPE_COLORS = {"hopf": "#b2182b", "fold": "#2166ac", "lpc": "#1b7837", "pd": "#762a83", "ns": "#e08214"}
 CODIM2_MARKERS = {"CP": ("^", "cusp (CP)"), "BT": ("s", "Bogdanov-Takens (BT)"), "ZH": ("D", "zero-Hopf (ZH)"),
-                  "GH": ("o", "generalised Hopf (GH)"), "HH": ("p", "double Hopf (HH)")}
+                  "GH": ("o", "generalised Hopf (GH)"), "HH": ("p", "double Hopf (HH)"),
+                  "R1": ("v", "1:1 resonance of cycles (R1)"), "R2": ("<", "1:2 resonance of cycles (R2)"),
+                  "R3": (">", "1:3 resonance of cycles (R3)"), "R4": ("h", "1:4 resonance of cycles (R4)")}
 DEFAULT_STYLES = ("-", "--", "-.", ":")
 STAB_TOL = 1e-8
 
@@ -88,8 +90,8 @@ def curves_table(result):
     header = ["curve", "type", "variant", "direction", "point", "end", "reason", qa.label(), qb.label()]
     header += [q.label() for q in model.states]
     header += ["omega [rad/time]", "period [time]", "kappa [1/time^2]", "l1",
-               "test_cusp", "test_bt", "test_zero_hopf", "test_double_hopf", "test_lpc",
-               "cycle_amplitude [internal units]", "stability", "n_unstable"]
+               "test_cusp", "test_bt", "test_zero_hopf", "test_double_hopf", "test_lpc", "test_pd", "test_ns",
+               "multiplier_angle [deg]", "cycle_amplitude [internal units]", "stability", "n_unstable"]
     header += _eig_header(n)
     rows = []
     width = len(header)
@@ -98,7 +100,7 @@ def curves_table(result):
             rows.append([c.id, c.type, c.variant, "", "", "start_failed", c.failure] + [""] * (width - 7))
         for h in c.halves:
             cv = h.curve
-            if c.type == "lpc":
+            if c.type in ("lpc", "pd", "ns"):
                 rows.extend(_lpc_rows(c, h, model, qa, qb, n))
                 continue
             names = cv.test_names
@@ -116,7 +118,8 @@ def curves_table(result):
                 else:
                     row += ["", "", "", ""]
                 row += [_num(tests.get("cusp", np.nan)), _num(tests.get("bt", tests.get("kappa", np.nan))),
-                        _num(tests.get("zero_hopf", np.nan)), _num(tests.get("double_hopf", np.nan)), "", ""]
+                        _num(tests.get("zero_hopf", np.nan)), _num(tests.get("double_hopf", np.nan)), "", "", "", "",
+                        ""]
                 row += list(point_stability(cv.eigenvalues[i]))
                 row += _eig_cells(cv.eigenvalues[i], n)
                 rows.append(row)
@@ -124,8 +127,9 @@ def curves_table(result):
 
 
 def _lpc_rows(c, h, model, qa, qb, n):
-    """Rows of one direction of an LPC curve: states at phase 0 of the cycle, its period,
-    the LPC test function and the cycle amplitude (max over the states of max - min)."""
+    """Rows of one direction of an LPC / PD / NS curve: states at phase 0 of the cycle, its period,
+    the test function (|g| for PD / NS), the angle of the critical multiplier pair (NS) and the cycle
+    amplitude (max over the states of max - min)."""
     rows = []
     cv = h.curve
     for i, q in enumerate(cv.points):
@@ -133,7 +137,10 @@ def _lpc_rows(c, h, model, qa, qb, n):
         row = [c.id, c.type, c.variant, h.direction, i, h.end if last else "", h.reason if last else "",
                _num(to_interface(h.xy[i, 0], qa.unit)), _num(to_interface(h.xy[i, 1], qb.unit))]
         row += [_num(to_interface(q.U[0, j], st.unit)) for j, st in enumerate(model.states)]
-        row += ["", _num(q.T), "", "", "", "", "", "", _num(q.g), _num(q.amplitude), "", ""]
+        tests = {c.type: _num(q.g)}
+        angle = _num(np.degrees(q.theta)) if c.type == "ns" else ""
+        row += ["", _num(q.T), "", "", "", "", "", "", tests.get("lpc", ""), tests.get("pd", ""), tests.get("ns", ""),
+                angle, _num(q.amplitude), "", ""]
         row += [""] * (2 * n)
         rows.append(row)
     return rows
@@ -223,7 +230,8 @@ def _figure(result):
         if key not in seen and c.n_points:
             seen.add(key)
             name = {"hopf": "Hopf (equilibrium loses stability)", "fold": "fold of equilibria",
-                    "lpc": "fold of cycles (closed orbit vanishes)"}.get(c.type, c.type)
+                    "lpc": "fold of cycles (closed orbit vanishes)", "pd": "period doubling of cycles",
+                    "ns": "Neimark-Sacker (torus birth)"}.get(c.type, c.type)
             label = f"{name}, {c.variant}" if len(styles) > 1 else name
             handles.append(Line2D([], [], color=color, ls=styles[c.variant], lw=1.6, label=label))
     if study.plot.label_codim2:

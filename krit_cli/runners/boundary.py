@@ -214,8 +214,9 @@ def _line_start(model, study, spec, p, lines: dict, where: str):
 
 
 def _family_start(model, study, spec, p, lines: dict, families: dict, where: str):
-    """(mesh, U, T, p, k_line, ncol), the line run and a source text, from the LPC point picked on the
-    orbit family born at ``start.family.from_hopf`` of the line; or None and a failure text."""
+    """(mesh, U, T, p, k_line, ncol, multipliers), the line run and a source text, from the LPC / PD / NS
+    point picked on the orbit family born at ``start.family.from_hopf`` of the line; or None and a
+    failure text."""
     from ..numerics.orbits.families import OrbitSettings, OrbitSpecialKind, continue_orbits, orbit_from_special_point
 
     line, fam = spec.start.line, spec.start.family
@@ -255,24 +256,24 @@ def _family_start(model, study, spec, p, lines: dict, families: dict, where: str
     if isinstance(b, Exception):
         return None, run, f"{where}: no orbit family at {fam.from_hopf} of {desc}: {b}"
     prefix, order = spec.start.pick_prefix_order()
-    lpcs = [s for s in sorted(b.special, key=lambda s: s.index) if s.kind == OrbitSpecialKind.LPC]
+    lpcs = [s for s in sorted(b.special, key=lambda s: s.index) if s.kind == OrbitSpecialKind[prefix]]
     if len(lpcs) < order:
-        return None, run, (f"{where}: no point LPC{order} on the orbit family from {fam.from_hopf} of {desc} "
-                           f"({len(lpcs)} LPC point(s); the family ended with {b.status.name}: {b.message})")
+        return None, run, (f"{where}: no point {prefix}{order} on the orbit family from {fam.from_hopf} of {desc} "
+                           f"({len(lpcs)} {prefix} point(s); the family ended with {b.status.name}: {b.message})")
     o = lpcs[order - 1].orbit
     if o is None or o.mesh is None:
-        return None, run, f"{where}: the LPC{order} point of the family carries no collocation orbit"
+        return None, run, f"{where}: the {prefix}{order} point of the family carries no collocation orbit"
     q[k] = o.param
-    src = (f"LPC{order} of the orbit family from {fam.from_hopf} of {desc} ({line.parameter} = "
+    src = (f"{prefix}{order} of the orbit family from {fam.from_hopf} of {desc} ({line.parameter} = "
            f"{_fv(model, line.parameter, o.param):.10g}, period {o.period:.8g})")
-    return (o.mesh, o.x, o.period, q, k, fam.ncol), run, src
+    return (o.mesh, o.x, o.period, q, k, fam.ncol, lpcs[order - 1].multipliers), run, src
 
 
 def _continue_lpc(model, study, spec, start, ia, ib):
     """Both directions of an LPC curve; the numerics' (pa, pb) = (line parameter, other plane parameter)."""
     from ..numerics.curves.cycles import LPCSettings, continue_lpc_curve
 
-    mesh, U, T, q, k, ncol = start
+    mesh, U, T, q, k, ncol, _ = start
     kb = ib if k == ia else ia
     pl = study.plane
     ax_a, ax_b = (pl.x, pl.y) if k == ia else (pl.y, pl.x)
@@ -414,7 +415,7 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
             where = loaded.source.where(("curves", i, "start", "pick" if spec.start.line is not None else "point"))
             bc = BoundaryCurve(ids[i], spec.type, v.name, j, i)
             result.curves.append(bc)
-            if spec.type == "lpc":
+            if spec.type in ("lpc", "pd", "ns"):
                 start, bc.line, src = _family_start(model, study, spec, p, lines, families, where)
             elif spec.start.line is not None:
                 start, bc.line, src = _line_start(model, study, spec, p, lines, where)
@@ -427,13 +428,17 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
             bc.start_source, bc.start_point = src, start
             if spec.type == "lpc":
                 bc.halves = _continue_lpc(model, study, spec, start, ia, ib)
+            elif spec.type in ("pd", "ns"):
+                from .boundary_cycles import continue_pd_ns
+
+                bc.halves = continue_pd_ns(model, study, spec, start, ia, ib)
             else:
                 bc.halves = _continue(model, study, spec, start, ia, ib)
             for h in bc.halves:
-                if spec.type == "lpc":
+                if spec.type in ("lpc", "pd", "ns"):
                     if h.curve.end == "start_failed":
-                        bc.failure = f"curve {bc.id} ({v.name}): {where}: the lpc curve did not start from {src}: " \
-                                     f"{h.curve.message}"
+                        bc.failure = f"curve {bc.id} ({v.name}): {where}: the {spec.type} curve did not start from " \
+                                     f"{src}: {h.curve.message}"
                         result.failures.append(bc.failure)
                         break
                     if h.end == END_EARLY:

@@ -1,6 +1,7 @@
 """Study kind ``boundary``: bifurcation boundaries in a plane of two parameters.
 
-Each curve (``fold`` or ``hopf`` of equilibria, ``lpc``: fold of closed orbits) starts either from a special point of a
+Each curve (``fold`` or ``hopf`` of equilibria; ``lpc``, ``pd``, ``ns``: fold, period doubling and
+Neimark-Sacker bifurcation of closed orbits) starts either from a special point of a
 one-parameter continuation along a line of the plane (``start.line`` + ``start.pick``: the
 point picked by label, ``H1``, or by type and order, ``{type: hopf, order: 1}``) or from an
 explicit point (``start.point``), and is continued in both directions until it leaves the
@@ -18,11 +19,13 @@ from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 from .common import Loc, StudyBase, Strict, unknown_name
 from .registry import register_study
 
-CURVE_TYPES = ("fold", "hopf", "lpc")
+CURVE_TYPES = ("fold", "hopf", "lpc", "pd", "ns")
+#: curve types of closed orbits (start from a special point of an orbit family)
+CYCLE_TYPES = ("lpc", "pd", "ns")
 #: curve type -> prefix of the one-parameter special point it starts from
-START_PREFIX = {"fold": "LP", "hopf": "H", "lpc": "LPC"}
-PICK_TYPES = {"fold": "LP", "hopf": "H", "lpc": "LPC"}
-LABEL = re.compile(r"^(LPC|LP|H|BP|LIM)([1-9][0-9]*)$")
+START_PREFIX = {"fold": "LP", "hopf": "H", "lpc": "LPC", "pd": "PD", "ns": "NS"}
+PICK_TYPES = {"fold": "LP", "hopf": "H", "lpc": "LPC", "pd": "PD", "ns": "NS"}
+LABEL = re.compile(r"^(LPC|LP|H|BP|LIM|PD|NS)([1-9][0-9]*)$")
 HOPF_LABEL = re.compile(r"^H[1-9][0-9]*$")
 LINESTYLES = ("-", "--", "-.", ":")
 
@@ -62,7 +65,7 @@ class LineSpec(Strict):
 
 
 class FamilySpec(Strict):
-    """lpc curves: the one-parameter family of closed orbits along the line, born at a Hopf point
+    """lpc / pd / ns curves: the one-parameter family of closed orbits along the line, born at a Hopf point
     of the line's equilibria (orthogonal collocation, as a continuation study's ``orbits`` block)."""
 
     from_hopf: str = Field("H1", description="Hopf label of the line (H1, H2, ...) where the family is born")
@@ -76,8 +79,8 @@ class FamilySpec(Strict):
 
 
 class PickSpec(Strict):
-    type: Literal["fold", "hopf", "lpc"] = Field(..., description="kind of the special point on the line "
-                                                                   "(lpc: on the family of closed orbits)")
+    type: Literal["fold", "hopf", "lpc", "pd", "ns"] = Field(
+        ..., description="kind of the special point on the line (lpc, pd, ns: on the family of closed orbits)")
     order: PositiveInt = Field(1, description="1 = the first point of that kind along the line, 2 = the second, ... [count]")
 
 
@@ -103,7 +106,7 @@ class CurveStart(Strict):
                           "special_points.csv (LP1, H2, ...) or {type: fold|hopf, order: k}")
     point: Optional[PointSpec] = None
     family: Optional[FamilySpec] = Field(
-        None, description="lpc curves: the orbit family along the line whose LPC point is picked")
+        None, description="lpc / pd / ns curves: the orbit family along the line whose LPC / PD / NS point is picked")
 
     @model_validator(mode="after")
     def _one(self):
@@ -126,16 +129,18 @@ class CurveStart(Strict):
 class CurveSpec(Strict):
     id: Optional[str] = Field(None, description="curve name in the outputs (default: <type><index>)")
     type: Literal["fold", "hopf", "lpc", "pd", "ns"] = Field(
-        ..., description="fold / hopf: bifurcations of equilibria; lpc / pd / ns: of closed orbits (not yet)")
+        ..., description="fold / hopf: bifurcations of equilibria; lpc / pd / ns: of closed orbits (fold, period "
+                         "doubling, Neimark-Sacker)")
     start: CurveStart
     both_directions: bool = Field(True, description="continue the curve both ways from its start")
     ds: PositiveFloat = Field(0.01, description="initial arclength step [internal units]")
     ds_min: PositiveFloat = Field(1e-8, description="minimum arclength step [internal units]")
     ds_max: PositiveFloat = Field(0.1, description="maximum arclength step [internal units]")
     max_points: PositiveInt = Field(1000, description="point budget per direction [count]")
-    period_max: PositiveFloat = Field(1e3, description="lpc: the curve ends ('homoclinic approach') when the "
+    period_max: PositiveFloat = Field(1e3, description="lpc / pd / ns: the curve ends ('homoclinic approach') when the "
                                                        "period exceeds this [time]")
-    amplitude_min: PositiveFloat = Field(1e-3, description="lpc: the curve ends at a generalised Hopf point when "
+    amplitude_min: PositiveFloat = Field(1e-3, description="lpc: the curve ends at a generalised Hopf point (pd / "
+                                                           "ns: ends) when "
                                                            "the cycle amplitude falls below this [internal units]")
     newton_tol: PositiveFloat = Field(1e-10, description="corrector tolerance [internal units]")
     variants: Optional[list[str]] = Field(
@@ -168,7 +173,8 @@ class BoundaryPlot(Strict):
 
 @register_study
 class BoundaryStudy(StudyBase):
-    """Fold and Hopf curves of equilibria in a plane of two parameters, with CP/BT/ZH/GH/HH."""
+    """Fold and Hopf curves of equilibria and LPC / PD / NS curves of closed orbits in a plane of two
+    parameters, with CP/BT/ZH/GH/HH (equilibria), GH (LPC ends), R1-R4 (NS)."""
 
     kind: Literal["boundary"] = "boundary"
     plane: PlaneSpec
@@ -226,16 +232,14 @@ class BoundaryStudy(StudyBase):
     def _curve_errors(self, i, c, model, plane_params) -> list[tuple[Loc, str]]:
         errors = []
         loc = ("curves", i)
-        if c.type not in CURVE_TYPES:
-            errors.append((loc + ("type",), f"curves of type '{c.type}' (closed-orbit bifurcations) are not "
-                                            f"implemented yet; available: {', '.join(CURVE_TYPES)}"))
+        if c.type in CYCLE_TYPES and (c.start.line is None or c.start.family is None):
+            pre = START_PREFIX[c.type]
+            art = "a" if c.type == "pd" else "an"
+            errors.append((loc + ("start",), f"{art} {c.type} curve starts from {art} {pre} point of an orbit family: "
+                                             f"give start.line, start.family and start.pick (e.g. {pre}1)"))
             return errors
-        if c.type == "lpc" and (c.start.line is None or c.start.family is None):
-            errors.append((loc + ("start",), "an lpc curve starts from an LPC point of an orbit family: give "
-                                             "start.line, start.family and start.pick (e.g. LPC1)"))
-            return errors
-        if c.type != "lpc" and c.start.family is not None:
-            errors.append((loc + ("start", "family"), f"start.family goes with lpc curves, not {c.type}"))
+        if c.type not in CYCLE_TYPES and c.start.family is not None:
+            errors.append((loc + ("start", "family"), f"start.family goes with lpc, pd and ns curves, not {c.type}"))
         if c.start.family is not None and not HOPF_LABEL.match(c.start.family.from_hopf):
             errors.append((loc + ("start", "family", "from_hopf"),
                            f"expected a Hopf label H1, H2, ..., found '{c.start.family.from_hopf}'"))
@@ -264,11 +268,13 @@ class BoundaryStudy(StudyBase):
             po = s.pick_prefix_order()
             if po is None:
                 errors.append((loc + ("start", "pick"),
-                               f"expected a label LP<k>, H<k> or LPC<k> (as in special_points.csv or "
+                               f"expected a label LP<k>, H<k>, LPC<k>, PD<k> or NS<k> (as in special_points.csv or "
                                f"orbit_special_points.csv), found '{s.pick}'"))
             elif po[0] != START_PREFIX[c.type]:
                 want = {"fold": "a fold point (LP)", "hopf": "a Hopf point (H)",
-                        "lpc": "a fold of cycles (LPC) of the family"}[c.type]
+                        "lpc": "a fold of cycles (LPC) of the family",
+                        "pd": "a period doubling (PD) of the family",
+                        "ns": "a Neimark-Sacker point (NS) of the family"}[c.type]
                 errors.append((loc + ("start", "pick"),
                                f"a {c.type} curve starts from {want}; the pick '{s.pick}' is not one"))
         else:
