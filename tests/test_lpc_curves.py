@@ -98,3 +98,46 @@ def test_lpc_against_one_parameter_location(b2):
     assert abs(pt.pa - ref.param) < 1e-8, (pt.pa, ref.param)
     assert abs(pt.T - ref.period) < 1e-8, (pt.T, ref.period)
     assert abs(pt.T - 2 * np.pi) > 1e-3  # the perturbation changes the period: not the trivial case
+
+
+@njit(RHS_SIG, cache=True)
+def _cusp_of_cycles(x, p, out):
+    rho = x[0] * x[0] + x[1] * x[1] - 1.0
+    h = p[0] + p[1] * rho - rho * rho * rho
+    out[0] = x[0] * h - x[1]
+    out[1] = x[1] * h + x[0]
+
+
+def test_cusp_of_cycles_is_located_on_the_lpc_curve():
+    """r' = r h(r^2), h = b1 + b2 (r^2 - 1) - (r^2 - 1)^3, theta' = 1: cycles where h = 0, folds where
+    also h' = b2 - 3 (r^2 - 1)^2 = 0, i.e. the LPC curve b1^2 = 4 b2^3 / 27 (b2 >= 0) with
+    r^2 = 1 -+ sqrt(b2 / 3), and the cusp of cycles where h'' = 0 too: (b1, b2) = (0, 0), r = 1.
+    From the LPC at b2 = 0.3 on the inner branch (b1 = +2 / 3 b2 sqrt(b2 / 3)) the curve runs down
+    to the cusp and back up on the outer branch."""
+    Fc = ModelFunctions(_cusp_of_cycles, missing_jacobian, False)
+    b2 = 0.3
+    d = np.sqrt(b2 / 3)
+    mesh = np.linspace(0.0, 1.0, NTST + 1)
+    tn = np.concatenate([mesh[j] + (mesh[j + 1] - mesh[j]) * np.arange(NCOL) / NCOL for j in range(NTST)] + [[1.0]])
+    r = np.sqrt(1 - d)
+    U = np.column_stack([r * np.cos(2 * np.pi * tn), r * np.sin(2 * np.pi * tn)])
+    b1 = -b2 * (-d) + (-d) ** 3
+    ls = LPCSettings(ds=0.02, ds_max=0.05, max_points=200, pa_min=-1, pa_max=1, pb_min=-0.2, pb_max=0.35)
+    c = continue_lpc_curve(Fc, mesh, U, 2 * np.pi, np.array([b1 + 1e-3, b2]), 0, 1, NCOL, ls, direction=-1)
+    assert c.end == "left_plane", c.message
+    assert np.max(np.abs(c.pa ** 2 - 4 * c.pb ** 3 / 27)) < 1e-8
+    assert c.pa.min() < -0.03 and c.pa.max() > 0.03  # both branches of the cusp
+    cpc = [q for q in c.special if q.name == "CPC"]
+    assert len(cpc) == 1 and cpc[0].located, c.special
+    assert abs(cpc[0].pa) < 1e-8 and abs(cpc[0].pb) < 1e-8, (cpc[0].pa, cpc[0].pb)
+    assert np.max(np.abs(np.sum(cpc[0].U ** 2, axis=1) - 1)) < 1e-8
+    taus = np.array([q.cpc for q in c.points])
+    assert np.all(np.isfinite(taus)) and np.sum(np.diff(np.sign(taus)) != 0) == 1
+
+
+def test_no_cusp_of_cycles_on_the_bautin_lpc_curve(bautin_curve):
+    """The Bautin LPC curve (b1 = -b2^2 / 4) has no cusp: its fold coefficient keeps its sign."""
+    for c in bautin_curve:
+        assert not c.special
+        taus = np.array([q.cpc for q in c.points])
+        assert np.all(np.isfinite(taus)) and (np.all(taus > 0) or np.all(taus < 0))

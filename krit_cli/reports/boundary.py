@@ -17,7 +17,7 @@ from .common import manifest as manifest_frame
 TYPE_COLORS = {"hopf": "#b2182b", "fold": "#2166ac", "lpc": "#1b7837", "pd": "#762a83", "ns": "#e08214"}
 CODIM2_MARKERS = {"CP": ("^", "cusp (CP)"), "BT": ("s", "Bogdanov-Takens (BT)"), "ZH": ("D", "zero-Hopf (ZH)"),
                   "GH": ("o", "generalised Hopf (GH)"), "HH": ("p", "double Hopf (HH)"),
-                  "R1": ("v", "1:1 resonance of cycles (R1)"), "R2": ("<", "1:2 resonance of cycles (R2)"),
+                  "CPC": ("X", "cusp of cycles (CPC)"), "R1": ("v", "1:1 resonance of cycles (R1)"), "R2": ("<", "1:2 resonance of cycles (R2)"),
                   "R3": (">", "1:3 resonance of cycles (R3)"), "R4": ("h", "1:4 resonance of cycles (R4)")}
 DEFAULT_STYLES = ("-", "--", "-.", ":")
 STAB_TOL = 1e-8

@@ -288,6 +288,10 @@ def _continue_lpc(model, study, spec, start, ia, ib):
         xy = np.column_stack([c.pa, c.pb]) if k == ia else np.column_stack([c.pb, c.pa])
         xy = xy.reshape(-1, 2)
         special = []
+        for sp in c.special:  # cusps of cycles (the curve goes on through them)
+            sxy = (sp.pa, sp.pb) if k == ia else (sp.pb, sp.pa)
+            special.append(CycleEndPoint(_Kind(sp.name), sp.index, np.concatenate([sp.U[0], sxy]), U.shape[1], sxy,
+                                         located=sp.located, test_value=sp.cpc))
         if c.end == "left_plane" and c.n_points:
             ax = ax_a if "first" in c.message else ax_b
             val = c.points[-1].pa if ax is ax_a else c.points[-1].pb

@@ -32,6 +32,14 @@ dense rows are scaled down so that partial pivoting eliminates them last, which 
 and the cost of a step, linear in N (measured by benchmarks/bench_curves.py). The assembly of
 Phi and its Jacobian is a cached numba kernel.
 
+Cusp of cycles (CPC): where the fold of the one-parameter family degenerates, i.e. the quadratic
+coefficient psi^T Phi_(u,a)(u,a)[v, v] of the fold vanishes (the analogue of the cusp test
+w^T f_xx[v, v] of equilibria; Kuznetsov, *Elements of Applied Bifurcation Theory*, sec. 8.3;
+MATCONT's CPC test on LPC curves). Since g_z = -psi^T Phi_(u,a)z[v, .], the test function is
+tau = -g_(u,a) . v / |v|^2, a by-product of the tangent. A sign change between two points is
+located by regula falsi (Illinois) in the arclength from the earlier point, each trial corrected
+by the LPC Newton; the curve goes on through it (smooth in (u, a, b); its (a, b) trace has a cusp).
+
 Ends: the curve leaves the (a, b) window; the cycle amplitude falls below ``amplitude_min``, or
 the profile passes through zero amplitude between two points (its deviation from the mean turns
 against that of the previous point): the LPC curve ends at a generalised Hopf (Bautin) point of
@@ -193,6 +201,7 @@ class LPCPoint:
     g: float  # test function at the converged point (~0)
     residual: float  # scaled residual (see _System.scaled)
     iterations: int
+    cpc: float = np.nan  # cusp-of-cycles test function tau (module doc)
 
     @property
     def amplitude(self) -> float:
@@ -215,6 +224,7 @@ class LPCCurve:
     p: np.ndarray | None = None
     factorizations: int = 0
     steps_timed: list = field(default_factory=list)
+    special: list = field(default_factory=list)  # CPC points (LPCSpecial), the curve goes on through them
 
     @property
     def pa(self) -> np.ndarray:
@@ -382,8 +392,25 @@ def _fd_step(rel, z, d):
     return rel / max(float(r.max()), 1e-300)
 
 
-def _tangent(sysm, z, c, tw_prev, data, s):
-    """Tangent of the LPC curve at a converged z (solves [Phi_z; g_z; tw_prev^T] t = e_last)."""
+@dataclass
+class LPCSpecial:
+    """A cusp of cycles on an LPC curve: ``index`` the curve point before it; ``cpc`` tau there."""
+
+    name: str
+    index: int
+    pa: float
+    pb: float
+    T: float
+    U: np.ndarray
+    cpc: float
+    located: bool
+
+
+def _tangent(sysm, z, c, tw_prev, data, s, with_cpc=False, central=False):
+    """Tangent of the LPC curve at a converged z (solves [Phi_z; g_z; tw_prev^T] t = e_last); with
+    ``with_cpc`` also the CPC test tau = -g_(u,a) . v / |v|^2. g_z by a forward difference (error
+    ~fd_rel: enough to steer and for the sign of tau) or with ``central`` a central one (relative step
+    6e-6 ~ eps^(1/3): error ~1e-10, for locating the zero of tau)."""
     v, lu, J = data
     Nu = sysm.Nu
     Jb = sysm.column(J, Nu + 1)
@@ -394,14 +421,50 @@ def _tangent(sysm, z, c, tw_prev, data, s):
     e_a[Nu] = 1.0
     psi = sysm.solve_t(lu, e_a)[:Nu]
     vh = np.concatenate([v, [0.0]])
-    eps = _fd_step(s.fd_rel, z, vh)
-    _, Jp = sysm.phi(z + eps * vh)
-    gz = -(Jp.T @ psi - J.T @ psi) / eps
+    if central:
+        eps = _fd_step(6e-6, z, vh)
+        _, Jp = sysm.phi(z + eps * vh)
+        _, Jm = sysm.phi(z - eps * vh)
+        gz = -(Jp.T @ psi - Jm.T @ psi) / (2.0 * eps)
+    else:
+        eps = _fd_step(s.fd_rel, z, vh)
+        _, Jp = sysm.phi(z + eps * vh)
+        gz = -(Jp.T @ psi - J.T @ psi) / eps
     gua, gb = gz[: Nu + 1], gz[Nu + 1]
     M = np.array([[gua @ X1 + gb, gua @ v], [tw_prev[: Nu + 1] @ X1 + tw_prev[Nu + 1], tw_prev[: Nu + 1] @ v]])
     db, sc = np.linalg.solve(M, np.array([0.0, 1.0]))
     t = np.concatenate([db * X1 + sc * v, [db]])
-    return t / np.sqrt(t @ (sysm.W * t))
+    t = t / np.sqrt(t @ (sysm.W * t))
+    if with_cpc:
+        return t, float(-(gua @ v) / (v @ v))
+    return t
+
+
+def _locate_cpc(sysm, z0, t0, c, tau0, ds1, tau1, s):
+    """Regula falsi (Illinois) for tau = 0 in the arclength sigma in (0, ds1) from z0 along t0 (tau
+    at the trials by central differences). Returns (z, tau, located)."""
+    tw = sysm.W * t0
+    a, fa, b, fb = 0.0, tau0, ds1, tau1
+    z, tau, side = None, np.nan, 0
+    for _ in range(30):
+        sig = b - fb * (b - a) / (fb - fa)
+        zt, ok, _, _, data = _newton(sysm, z0 + sig * t0, c, tw, tw @ z0 + sig, s)
+        if not ok:
+            return z, tau, False
+        _, ft = _tangent(sysm, zt, c, tw, data, s, with_cpc=True, central=True)
+        z, tau = zt, ft
+        if abs(ft) <= 1e-10 * max(abs(tau0), abs(tau1)) or abs(b - a) <= 1e-10 * ds1:
+            return z, tau, True
+        if ft * fb < 0:
+            a, fa = b, fb
+            b, fb = sig, ft
+            side = 0
+        else:
+            b, fb = sig, ft
+            if side == 1:
+                fa *= 0.5  # Illinois: the retained end twice in a row
+            side = 1
+    return z, tau, False
 
 
 def continue_lpc_curve(funcs, mesh, U, T, p, ia: int, ib: int, ncol: int, settings: LPCSettings | None = None, *,
@@ -438,7 +501,8 @@ def continue_lpc_curve(funcs, mesh, U, T, p, ia: int, ib: int, ncol: int, settin
     out.points.append(_point(sysm, z, g, it))
     tw_dir = np.zeros(sysm.Nu + 2)
     tw_dir[-1] = 1.0
-    t = _tangent(sysm, z, c, tw_dir, data, s)
+    t, tau = _tangent(sysm, z, c, tw_dir, data, s, with_cpc=True)
+    out.points[-1].cpc = tau
     if np.sign(t[-1]) != np.sign(direction):
         t = -t
     ds = s.ds
@@ -458,11 +522,19 @@ def continue_lpc_curve(funcs, mesh, U, T, p, ia: int, ib: int, ncol: int, settin
                 out.end, out.message = "stopped_early", "corrector failed at the minimum step"
                 break
             continue
-        t1 = _tangent(sysm, z1, c, tw, data1, s)
+        t1, tau1 = _tangent(sysm, z1, c, tw, data1, s, with_cpc=True)
         if t1 @ (sysm.W * t) < 0:
             t1 = -t1
+        tau0 = out.points[-1].cpc
+        if np.isfinite(tau0) and tau0 * tau1 < 0:
+            zc, tc, ok_c = _locate_cpc(sysm, z, t, c, tau0, ds, tau1, s)
+            if zc is not None:
+                Uc, Tc, pc = sysm.split(zc)
+                out.special.append(LPCSpecial("CPC", len(out.points) - 1, float(pc[ia]), float(pc[ib]), Tc,
+                                              Uc.copy(), tc, ok_c))
         z, t, data = z1, t1, data1
         pt = _point(sysm, z, g, it)
+        pt.cpc = tau1
         out.points.append(pt)
         if it <= 3:
             ds = min(ds * s.step_growth, s.ds_max)
