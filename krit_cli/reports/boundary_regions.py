@@ -12,8 +12,10 @@ def _num(v) -> str:
     v = float(v)
     return "" if not np.isfinite(v) else f"{v:.15g}"
 
-#: region fills, light so that the curves stay readable on top
-REGION_COLORS = ("#f7f7f7", "#c6dbef", "#fdd0a2", "#c7e9c0", "#dadaeb", "#fcbba1", "#d9d9d9", "#fee391")
+#: region fills, light so that the curves stay readable on top (20 distinct: tab20's light half, then its dark half lightened)
+REGION_COLORS = ("#f7f7f7", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5", "#c49c94", "#f7b6d2", "#dbdb8d",
+                 "#9edae5", "#c7c7c7", "#d6e6f4", "#ffe0c0", "#d3f0cd", "#ffd5d4", "#e5dcec", "#e6d5d2", "#fbe0ec",
+                 "#efefcf", "#d5f0f4")
 STABILITY_STYLE = {0: "-", 1: "--", 2: "-.", 3: "-."}  # stable, aperiodic, oscillatory, both (paper convention)
 
 
