@@ -2,8 +2,10 @@
 
 Exit status: 0 success; 2 invalid input (reported before any work starts); 1 a numerical
 failure or a failure of the user's model (everything computed is still written, the failure
-is stated in the report and on stderr); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM
-(nothing new written, a previous output left as it was).
+is stated in the report and on stderr); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: a
+signal during the computation stops it at the next chunk boundary and the report of what was
+complete is written, marked interrupted (manifest ``status``, figures); a signal while loading,
+writing, or a second signal, stops at once with nothing new written (a previous output is left).
 """
 
 from __future__ import annotations
@@ -137,13 +139,66 @@ def _run_one(study: Path, out: Optional[Path], set_, quiet: bool, json_: bool = 
     try:
         _run(study, out, set_, quiet, t_start, resume, json_)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the lock and any staging folder are already cleaned up
-        terminated = isinstance(exc, _Terminated)
+        terminated = _is_sigterm(exc)
         _err(f"krit: interrupted by {'SIGTERM' if terminated else 'SIGINT (Ctrl-C)'}; nothing new was written "
              f"(a previous output folder is left as it was)")
         raise typer.Exit(EXIT_SIGTERM if terminated else EXIT_SIGINT)
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+# ---------------------------------------------------------------------------- interrupts between chunks (issue 14, item 7)
+
+
+def _is_sigterm(exc: BaseException) -> bool:
+    """A KeyboardInterrupt that stands for SIGTERM: krit's own, or the second signal (or the
+    stop of a numerics loop) after a SIGTERM during the runner (runners/_interrupt.py)."""
+    from .runners import _interrupt
+
+    if isinstance(exc, _Terminated):
+        return True
+    if isinstance(exc, _interrupt.Escalated):
+        return exc.signum == signal.SIGTERM
+    return isinstance(exc, _interrupt.Interrupted) and _interrupt.requested() == "SIGTERM"
+
+
+def _run_interruptible(runner, loaded, bar):
+    """The runner with SIGINT/SIGTERM deferred to its chunk boundaries: a signal makes it return
+    what is complete (``result.interrupted``); a signal just after it returned marks it too."""
+    from .runners import _interrupt
+
+    with _interrupt.deferred():
+        result = runner(loaded, bar)
+        sig = result.interrupted or _interrupt.requested()
+    if sig:
+        result.interrupted = sig
+        if _interrupt.seconds_since() is not None:  # signal -> runner returned (its last chunk finished)
+            result.timings["interrupt_to_stop"] = _interrupt.seconds_since()
+        result.warnings.append(f"interrupted by {sig}: the report holds what was complete when the signal "
+                               "came (every figure is marked INTERRUPTED)")
+    return result
+
+
+def _figure_mark(interrupted):
+    """Every figure of an interrupted report carries a visible INTERRUPTED mark."""
+    from .reports.plotting import figure_mark
+
+    return figure_mark(f"INTERRUPTED ({interrupted})" if interrupted else None)
+
+
+def _exit_if_interrupted(result, out_dir, files, json_: bool) -> None:
+    """Exit 130 (SIGINT) or 143 (SIGTERM) after an interrupted report was written."""
+    if not result.interrupted:
+        return
+    code = EXIT_SIGTERM if result.interrupted == "SIGTERM" else EXIT_SIGINT
+    if json_:
+        summary = json_summary(result, out_dir, files, code)
+        summary["status"] = "interrupted"
+        typer.echo(json.dumps(summary))
+    _err(f"krit: {result.study.name}: interrupted by {result.interrupted}; what was complete is written to "
+         f"{out_dir} (manifest status 'interrupted')")
+    raise typer.Exit(code)
 
 
 class _Terminated(KeyboardInterrupt):
@@ -200,6 +255,7 @@ def _run(study, out, set_, quiet, t_start, resume=False, json_=False) -> None:
     elapsed = time.perf_counter() - t_start
     for w in result.warnings:
         _err(f"warning: {w}")
+    _exit_if_interrupted(result, out_dir, files, json_)
     if json_:
         typer.echo(json.dumps(json_summary(result, out_dir, files, EXIT_FAILURE if result.failures else EXIT_OK)))
     if result.failures:
@@ -270,7 +326,7 @@ def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t
 
     reset_guards(loaded.model)
     try:
-        result = runner(loaded, bar)
+        result = _run_interruptible(runner, loaded, bar)
     except Exception:
         failed = model_failures(loaded.model)
         if failed:  # the user's model raised and the runner could not recover: say so, not "internal error"
@@ -287,7 +343,9 @@ def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t
         "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "timings": {"load_and_validate": round(t_loaded - t_start, 6)},
     }
-    with staged_directory(out_dir) as stage:
+    if result.interrupted:
+        meta["interrupted"] = result.interrupted
+    with staged_directory(out_dir) as stage, _figure_mark(result.interrupted):
         files = report(result, stage, meta)
     bar("writing the report", 1, 1)
     return result, files, t_run

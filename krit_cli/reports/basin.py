@@ -93,6 +93,8 @@ def basin_table(result):
             if level is not None and level[j, i] < 0:
                 continue
             lab = int(bm.labels[j, i])
+            if lab == -4:  # runners.basin.NOT_COMPUTED: an interrupted map, the node's tile was not integrated
+                continue
             rows.append([i, j, _num(ux[i]), _num(vy[j]), lab, result.label_name(lab), _num(bm.t_end[j, i]),
                          _status_name(bm.status[j, i])] + ([int(level[j, i])] if level is not None else []))
     return header, rows
@@ -170,6 +172,7 @@ def basin_figure(result) -> dict[str, bytes]:
         cmap = ListedColormap(colours)
         shown = getattr(bm, "filled", bm.labels)  # refined maps: uniform cells filled from their corners
         idx = np.where(shown >= -3, shown, -1) + 3
+        idx = np.ma.masked_where(shown == -4, idx)  # not computed (an interrupted map): left blank
         ax.pcolormesh(ux, vy, idx, cmap=cmap, vmin=-0.5, vmax=len(colours) - 0.5, shading="nearest")
         for k, a in enumerate(result.attractors):
             handles.append(Patch(facecolor=colours[k + 3], edgecolor="0.4",

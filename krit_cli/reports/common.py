@@ -50,6 +50,8 @@ def manifest(result, model, p, meta: dict, files: list[str], **sections) -> dict
             "parameters": [{"name": q.name, "unit": q.display_unit, "value": to_interface(float(p[i]), q.unit)}
                            for i, q in enumerate(model.parameters)],
         },
+        "status": "interrupted" if meta.get("interrupted") else ("ok" if result.ok else "failed"),
+        "interrupted_by": meta.get("interrupted"),  # SIGINT / SIGTERM: the report holds what was complete
         "ok": result.ok,
         "failures": list(result.failures),
         "warnings": list(result.warnings),

@@ -7,6 +7,7 @@ LP1, BP1, H1, ... Uses matplotlib's object API (no pyplot, no GUI backend).
 
 from __future__ import annotations
 
+import contextlib
 import io
 
 import numpy as np
@@ -35,8 +36,26 @@ def new_figure(width: float, height: float, dpi: int):
     return fig
 
 
+_MARK = {"text": None}
+
+
+@contextlib.contextmanager
+def figure_mark(text):
+    """Within this block :func:`render` stamps ``text`` (e.g. "INTERRUPTED (SIGINT)") across
+    every figure, large and red, so that a partial report is never mistaken for a full one."""
+    before = _MARK["text"]
+    _MARK["text"] = text
+    try:
+        yield
+    finally:
+        _MARK["text"] = before
+
+
 def render(fig, formats, dpi: int) -> dict[str, bytes]:
     """The figure encoded in each of ``formats`` (png, pdf, svg): format -> bytes."""
+    if _MARK["text"]:
+        fig.text(0.5, 0.5, _MARK["text"], ha="center", va="center", rotation=20, fontsize=28, color="red",
+                 alpha=0.45, weight="bold", zorder=1000, gid="krit-interrupted-mark")
     out = {}
     for fmt in formats:
         buf = io.BytesIO()

@@ -23,6 +23,7 @@ class StudyResult:
     warnings: list[str] = field(default_factory=list)
     failures: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
+    interrupted: str | None = None
 
     @property
     def ok(self) -> bool:

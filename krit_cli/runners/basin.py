@@ -17,6 +17,7 @@ import numpy as np
 
 from ..models.base import to_interface, to_internal
 from . import Progress, StudyResult, no_progress, register_runner
+from ._interrupt import Interrupted, checkpoint, stop
 
 
 @dataclass
@@ -37,6 +38,8 @@ class BasinResult(StudyResult):
 
         if label >= 0:
             return self.attractors[label].name
+        if label == NOT_COMPUTED:
+            return "not computed (interrupted)"
         return LABEL_NAMES[int(label)]
 
     def summary(self) -> str:
@@ -139,6 +142,47 @@ def _cached_discovery(loaded):
     return store.cached_discovery() if store is not None else None
 
 
+NOT_COMPUTED = -4  # a node of a map interrupted before its tile was integrated (not written to basin.csv)
+
+
+class _TileCollector:
+    """A ``tile_hook`` (see :func:`_tile_hook`) that also keeps every finished tile in memory, so
+    that an interrupted map can be reported with the nodes complete so far."""
+
+    def __init__(self, hook):
+        self.hook, self.tiles, self.atts, self.disc = hook, {}, None, None
+
+    def __call__(self, atts, disc):
+        self.atts, self.disc = atts, disc
+        done, save = self.hook(atts, disc)
+        self.tiles.update(done or {})
+
+        def on_tile(k, res):
+            self.tiles[k] = res
+            if save is not None:
+                save(k, res)
+
+        return done, on_tile
+
+
+def _partial_map(B, plane, u_rng, v_rng, n1, n2, tile, tiles, elapsed):
+    """The BasinMap of the finished ``tiles`` {index: arrays}; the other nodes are NOT_COMPUTED."""
+    u, v, X0 = plane.grid(u_rng, v_rng, n1, n2)
+    N = X0.shape[0]
+    out = {"t_end": np.full(N, np.nan), "status": np.full(N, -1, dtype=np.int64),
+           "label": np.full(N, NOT_COMPUTED, dtype=np.int64), "x_end": np.full_like(X0, np.nan),
+           "n_steps": np.zeros(N, dtype=np.int64)}
+    for k, (a, b) in enumerate(B.tile_ranges(N, tile)):
+        if k in tiles:
+            for key in B.TILE_FIELDS:
+                out[key][a:b] = tiles[k][key]
+    shape = (len(v), len(u))
+    bm = B.BasinMap(u, v, out["label"].reshape(shape), out["t_end"].reshape(shape), out["status"].reshape(shape),
+                    out["x_end"], out["n_steps"].reshape(shape), elapsed)
+    bm.computed = int(np.sum(out["label"] != NOT_COMPUTED))
+    return bm
+
+
 @register_runner("basin")
 def run(loaded, progress: Progress = no_progress) -> BasinResult:
     """Compute the basin map of a basin study (see module docstring)."""
@@ -189,12 +233,18 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
         ds = B.DiscoverySettings(t_transient=d.t_transient, t_window=d.t_window, recurrence_tol=d.recurrence_tol,
                                  max_candidates=d.max_candidates)
         _, _, Xs = plane.grid(u_rng, v_rng, min(d.samples[0], n1), min(d.samples[1], n2))
-        disc = B.discover_attractors(model.funcs, p, Xs, equilibrium_seeds=seeds, r_max=r_max, ig=ig, ds=ds,
-                                     hits=nb.hits, safety=nb.safety, contraction=nb.contraction, progress=progress)
-        atts, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, disc.attractors, ig, ds, r_max, disc,
-                                progress)
+        disc = None
+        try:
+            disc = B.discover_attractors(model.funcs, p, Xs, equilibrium_seeds=seeds, r_max=r_max, ig=ig, ds=ds,
+                                         hits=nb.hits, safety=nb.safety, contraction=nb.contraction,
+                                         progress=checkpoint(progress))
+            atts, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, disc.attractors, ig, ds, r_max, disc,
+                                    checkpoint(progress))
+        except Interrupted:  # a refined map is kept whole or not at all: the attractors found are reported
+            stop(result)
+            atts = list(disc.attractors) if disc is not None else []
         result.discovery = disc
-        result.warnings += [f"discovery: {msg}" for msg in disc.notes]
+        result.warnings += [f"discovery: {msg}" for msg in (disc.notes if disc is not None else [])]
     elif study.discover:
         d = study.discovery
         seeds = [center.copy()]
@@ -203,15 +253,22 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
         seeds += [model.state_vector(sd) for sd in d.seeds]
         ds = B.DiscoverySettings(t_transient=d.t_transient, t_window=d.t_window, recurrence_tol=d.recurrence_tol,
                                  max_candidates=d.max_candidates)
-        atts, bm, disc = B.discover_and_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, samples=d.samples,
-                                            equilibrium_seeds=seeds, t_max=study.integration.t_max, ig=ig, ds=ds,
-                                            hits=nb.hits, r_max=r_max, safety=nb.safety,
-                                            contraction=nb.contraction, tile=study.execution.tile,
-                                            tile_hook=_tile_hook(loaded, model), progress=progress,
-                                            discovery=_cached_discovery(loaded))
+        collect = _TileCollector(_tile_hook(loaded, model))
+        try:
+            atts, bm, disc = B.discover_and_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, samples=d.samples,
+                                                equilibrium_seeds=seeds, t_max=study.integration.t_max, ig=ig, ds=ds,
+                                                hits=nb.hits, r_max=r_max, safety=nb.safety,
+                                                contraction=nb.contraction, tile=study.execution.tile,
+                                                tile_hook=collect, progress=checkpoint(progress),
+                                                discovery=_cached_discovery(loaded))
+        except Interrupted:  # between two tiles (or discovery rounds): keep the finished tiles
+            stop(result)
+            atts, disc = list(collect.atts or []), collect.disc
+            bm = (_partial_map(B, plane, u_rng, v_rng, n1, n2, study.execution.tile, collect.tiles,
+                               time.perf_counter() - t0) if collect.atts is not None else None)
         result.discovery = disc
-        result.warnings += [f"discovery: {msg}" for msg in disc.notes]
-        for k, a in enumerate(disc.aperiodic):
+        result.warnings += [f"discovery: {msg}" for msg in (disc.notes if disc is not None else [])]
+        for k, a in enumerate(disc.aperiodic if disc is not None else []):
             a.name = a.name or f"A{k + 1}"
             result.failures.append(f"{a.name}: a {a.type} attractor (largest Lyapunov exponent {a.lyapunov:.4g} 1/s, "
                                    f"no closed orbit) has no guaranteed neighbourhood here: nodes reaching it "
@@ -263,15 +320,32 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
     if not atts:
         result.failures.append("no stable attractor found or given: no node can be resolved")
 
-    if bm is None and refine:
-        _, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, None, r_max, None, progress)
-    if bm is None:
+    if bm is None and refine and not stop(result):
+        try:
+            _, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, atts, ig, None, r_max, None,
+                                 checkpoint(progress))
+        except Interrupted:
+            stop(result)
+    if bm is None and not result.interrupted:
         progress("integrating the grid", 0, n1 * n2)
-        done, on_tile = _tile_hook(loaded, model)(atts, None)
-        bm = B.basin_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, atts, t_max=study.integration.t_max, ig=ig,
-                         hits=nb.hits, progress=progress, tile=study.execution.tile, done_tiles=done,
-                         on_tile=on_tile)
+        collect = _TileCollector(_tile_hook(loaded, model))
+        done, on_tile = collect(atts, None)
+        t_grid = time.perf_counter()
+        try:
+            bm = B.basin_map(model.funcs, p, plane, u_rng, v_rng, n1, n2, atts, t_max=study.integration.t_max, ig=ig,
+                             hits=nb.hits, progress=checkpoint(progress), tile=study.execution.tile, done_tiles=done,
+                             on_tile=on_tile)
+        except Interrupted:  # between two tiles: the finished ones are the map so far
+            stop(result)
+            bm = _partial_map(B, plane, u_rng, v_rng, n1, n2, study.execution.tile, collect.tiles,
+                              time.perf_counter() - t_grid)
     result.map = bm
+    if bm is None:
+        return result
+    if result.interrupted:
+        result.warnings.append(f"interrupted: {bm.computed} of {bm.n_nodes} nodes computed; basin.csv holds those "
+                               f"nodes only; the counts and fractions are of the whole grid, the rest labelled "
+                               f"{NOT_COMPUTED} (not computed)")
     result.timings["grid"] = bm.elapsed
     if study.discover:
         result.timings["attractors"] = time.perf_counter() - t0 - bm.elapsed

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..models.base import to_interface, to_internal
 from . import Progress, StudyResult, no_progress, register_runner
+from ._interrupt import stop
 
 #: end codes of a half curve
 END_PLANE, END_CLOSED, END_CODIM2, END_EARLY = "left_plane", "closed", "codim2", "stopped_early"
@@ -408,6 +409,8 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
         p = _params(model, study, v)
         result.variant_params.append(p)
         for i, spec in enumerate(study.curves):
+            if stop(result):
+                break
             progress(f"curve {ids[i]} ({v.name})", j * len(study.curves) + i, total)
             if spec.variants is not None and v.name not in spec.variants:
                 continue

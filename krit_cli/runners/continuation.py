@@ -18,6 +18,7 @@ import numpy as np
 from ..models.base import interface_unit, to_interface, to_internal
 from ..numerics.core.results import Branch, ContinuationSettings, SpecialPoint
 from . import Progress, StudyResult, no_progress, nonfinite_note, register_runner
+from ._interrupt import stop
 
 
 @dataclass
@@ -198,7 +199,7 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
                 notes=result.warnings,
                 on_branch=lambda done, pending: progress(
                     f"continuing branches ({done} done, {pending} direction(s) queued)", done,
-                    min(study.branch_switching.max_branches, done + pending)),
+                    min(study.branch_switching.max_branches, done + pending)) or stop(result),
             )
             for b in branches:  # name the search solution a start branch came from
                 if b.origin == "start" and len(starts) > 1:
@@ -210,6 +211,8 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
             total = len(good) * len(directions)
             for i, x0 in enumerate(good):
                 for d in directions:
+                    if stop(result):
+                        break
                     progress("continuing branches", len(branches), total)
                     b = continue_equilibrium(
                         funcs, x0, p, k, replace(settings, direction=d), branch_id=len(branches), param_name=c.parameter
@@ -241,7 +244,7 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
         add_limit_points(result)
         result.timings["limits"] = time.perf_counter() - t2
     if study.orbits is not None:
-        if result.branches:
+        if result.branches and not stop(result):
             run_orbits(study, model, result, progress)
         else:  # the orbit files are still written (empty), the failure above explains why
             result.orbit_settings = build_orbit_settings(study, model)
@@ -463,6 +466,8 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
     t0 = time.perf_counter()
     total = len(selected)
     for j, label in enumerate(selected):
+        if stop(result):
+            break
         progress(f"orbit family {label}", j, total)
         sp = hopf[label]
         try:
@@ -475,7 +480,7 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
             continue
         br = continue_orbits(model.funcs, start, result.p, k, settings, branch_id=len(result.orbit_families),
                              direction=+1, param_name=pname, source=f"{label} ({start.source})")
-        if br.status.name in ("SHRANK", "START_FAILED", "STEP_TOO_SMALL") and br.n_points <= 3:
+        if br.status.name in ("SHRANK", "START_FAILED", "STEP_TOO_SMALL") and br.n_points <= 3 and not stop(result):
             # the family lies on one side of the Hopf point: try the other start direction, keep the longer
             other = continue_orbits(model.funcs, start, result.p, k, settings, branch_id=len(result.orbit_families),
                                     direction=-1, param_name=pname, source=f"{label} ({start.source})")
@@ -486,6 +491,8 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
         if o.switch_at_pd:
             pds = [s for s in br.special if s.kind == OrbitSpecialKind.PD]
             for i_pd, s in enumerate(pds, start=1):
+                if stop(result):
+                    break
                 name = f"{label}.PD{i_pd}"
                 progress(f"orbit family {name}", j, total)
                 try:
@@ -513,7 +520,7 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
                     f"orbit family {fam.name}: {s.kind.name} near {pname} = "
                     f"{to_interface(s.param, model.parameters[k].unit):.6g} was detected but not located to tolerance"
                 )
-        if o.cross_check == "shooting":
+        if o.cross_check == "shooting" and not stop(result):
             _cross_check(fam, model.funcs, o.cross_check_orbits, o.cross_check_rtol, settings.floquet_tol, result)
     if o.cross_check == "shooting":
         result.timings["orbit_cross_check"] = time.perf_counter() - t1

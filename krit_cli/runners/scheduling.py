@@ -20,6 +20,7 @@ import numpy as np
 
 from ..models.base import to_interface, to_internal
 from . import Progress, StudyResult, no_progress, register_runner
+from ._interrupt import stop
 
 
 @dataclass
@@ -221,6 +222,8 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
     conv = it.EllipsoidStop(eq.x[None, :], eq.P[None, :, :], np.array([eq.level]))
     # ---- the outside law's attractor and the margin
     oa = study.outside_attractor
+    if stop(result):  # an interrupt between stages: what is complete is kept
+        return result
     if oa is not None:
         progress("outside attractor", 0, 1)
         orb, msg = B.orbit_attractor(model.funcs, _vec(model, xe, oa.orbit), float(oa.period), p_out, ig,
@@ -245,7 +248,7 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
     result.timings["outside attractor"] = time.perf_counter() - t0 - sum(result.timings.values())
     # ---- the scheduled loop: basin map and ensemble
     T = study.integration.t_max
-    if study.checks.map is not None:
+    if study.checks.map is not None and not stop(result):
         mp = study.checks.map
         (u0, u1), (v0, v1) = mp.ranges[qi.name], mp.ranges[qj.name]
         plane = B.SectionPlane.axes(xe, i, j)
@@ -260,14 +263,14 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
             result.failures.append(f"scheduled loop: {bad} of {X0.shape[0]} section nodes do not converge to the "
                                    f"equilibrium within {T:g} s")
         result.timings["scheduled map"] = ens.elapsed
-    if study.checks.ensemble is not None:
+    if study.checks.ensemble is not None and not stop(result):
         result.ensemble = _ensemble(study, model, p, sched, xe, conv, kw, progress)
         e = result.ensemble
         if e["converged"] < e["n"]:
             result.failures.append(f"scheduled loop: {e['n'] - e['converged']} of {e['n']} random starts do not "
                                    f"converge to the equilibrium within {T:g} s")
         result.timings["ensemble"] = e["elapsed"]
-    if study.time_histories is not None:
+    if study.time_histories is not None and not stop(result):
         t1 = time.perf_counter()
         result.histories = _histories(study, model, p, sched, xe, kw, result)
         result.timings["time histories"] = time.perf_counter() - t1
@@ -353,6 +356,8 @@ def _histories(study, model, p, sched, xe, kw, result) -> list:
     out = []
     starts = []
     for c, case in enumerate(hs.cases):
+        if stop(result):
+            break
         pc = model.param_vector({**study.parameters, **case.parameters})
         x0 = starts[case.from_case].copy() if case.from_case is not None else _vec(model, xe, case.state)
         if case.settle > 0 and case.from_case is None:

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..models.base import to_interface, to_internal
 from . import Progress, StudyResult, no_progress, nonfinite_note, register_runner
+from ._interrupt import stop
 
 NO_EQUILIBRIUM = "NO_EQUILIBRIUM"
 
@@ -135,6 +136,8 @@ def run(loaded, progress: Progress = no_progress) -> SimulationResult:
     total = len(study.initial_conditions)
     t_all = time.perf_counter()
     for k, (case, label) in enumerate(zip(study.initial_conditions, labels)):
+        if stop(result):
+            break
         progress(f"integrating '{label}'", k, total)
         p = model.param_vector({**study.parameters, **case.parameters})
         origin = "state" if case.state is not None else "equilibrium + perturbation"

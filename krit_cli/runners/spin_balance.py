@@ -17,6 +17,7 @@ import numpy as np
 
 from ..models.base import to_internal
 from . import Progress, StudyResult, no_progress, register_runner
+from ._interrupt import stop
 
 
 @dataclass
@@ -95,6 +96,8 @@ def run(loaded, progress: Progress = no_progress) -> SpinBalanceResult:
         nr = newton_equilibrium(model.funcs, model.state_vector(seed.state), p)
         seeds.append(nr.x)
     for n_done, (i, kind, name, span, d) in enumerate(jobs):
+        if stop(result):
+            break
         progress("balance curves", n_done, len(jobs))
         k = model.param_index(name)
         span_i = float(to_internal(span, model.parameters[k].unit))

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..models.base import to_internal
 from . import Progress, StudyResult, no_progress, register_runner
+from ._interrupt import stop
 
 
 @dataclass
@@ -90,6 +91,8 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
     n_rows = d.rows()
     t0 = time.perf_counter()
     for i in range(n_rows):
+        if stop(result):
+            break
         progress("trimming", i, n_rows)
         row = d.row(i)
         kw = dict(

@@ -154,7 +154,8 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
     branches between two branch points is traced once; at most ``max_branches`` branches are
     computed. Branch.parent / origin are set.
     If the budget stops the work with starts still pending, a sentence saying so is appended
-    to ``notes`` (when given). ``on_branch(done, pending)`` is called after every branch.
+    to ``notes`` (when given). ``on_branch(done, pending)`` is called after every branch; a true value stops
+    the work there (the branches so far are returned).
     """
     from dataclasses import replace
 
@@ -222,8 +223,8 @@ def continue_with_branch_switching(funcs, starts: list[np.ndarray], p, param_ind
             known.append((ub, [(start[0], start[1]) for start in dirs], br.id))
             for start in dirs:
                 queue.append((start[0], start[1], d, br.id, f"BP of branch {br.id}", s))
-        if on_branch is not None:
-            on_branch(len(branches), len(queue))
+        if on_branch is not None and on_branch(len(branches), len(queue)):
+            return branches  # the caller asked to stop here (an interrupt): the branches so far
     if queue and notes is not None:
         at = sorted({q[4] for q in queue})
         notes.append(f"branch budget max_branches = {max_branches} used up: {len(queue)} pending "
