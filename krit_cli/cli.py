@@ -160,7 +160,7 @@ def _is_sigterm(exc: BaseException) -> bool:
         return True
     if isinstance(exc, _interrupt.Escalated):
         return exc.signum == signal.SIGTERM
-    return isinstance(exc, _interrupt.Interrupted) and _interrupt.requested() == "SIGTERM"
+    return isinstance(exc, _interrupt.Interrupted) and _interrupt.last() == "SIGTERM"
 
 
 def _run_interruptible(runner, loaded, bar):
@@ -171,10 +171,11 @@ def _run_interruptible(runner, loaded, bar):
     with _interrupt.deferred():
         result = runner(loaded, bar)
         sig = result.interrupted or _interrupt.requested()
+        latency = _interrupt.seconds_since()  # signal -> runner returned (its last chunk finished)
     if sig:
         result.interrupted = sig
-        if _interrupt.seconds_since() is not None:  # signal -> runner returned (its last chunk finished)
-            result.timings["interrupt_to_stop"] = _interrupt.seconds_since()
+        if latency is not None:
+            result.timings["interrupt_to_stop"] = latency
         result.warnings.append(f"interrupted by {sig}: the report holds what was complete when the signal "
                                "came (every figure is marked INTERRUPTED)")
     return result

@@ -84,10 +84,14 @@ def deferred():
         yield
     finally:
         _state["active"] = False
+        _state["last"] = requested()
+        _state["signum"] = None  # outside the block no runner is asked to stop
         for s, h in previous.items():
             signal.signal(s, h)
 
 
-def reset() -> None:
-    """Forget a recorded signal."""
-    _state["signum"] = _state["t"] = None
+def last() -> str | None:
+    """The signal recorded by the last :func:`deferred` block (None if none came)."""
+    return _state.get("last")
+
+
