@@ -247,7 +247,8 @@ def _run(study, out, set_, quiet, t_start, resume=False, json_=False) -> None:
             result, files, t_run = _guarded_compute(loaded, runner, report, out_dir, study, list(set_), bar,
                                                     t_start, t_loaded, s)
             if store is not None:
-                store.finish()
+                if not result.interrupted:  # an interrupted map keeps its finished tiles for --resume
+                    store.finish()
                 if store.note:
                     result.warnings.append(store.note)
                 if store.loaded_tiles:

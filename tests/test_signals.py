@@ -1,9 +1,13 @@
 """Ctrl-C and SIGTERM (issue 14, item 7): exit 130 / 143, no traceback, the lock and any
-staging folder removed, a previous output left as it was; basin grids are integrated in
-blocks of about 0.25-0.5 s, so an interrupt during the grid is honoured between blocks."""
+staging folder removed. A signal while loading or writing (or raised by a patched runner)
+leaves a previous output as it was; a signal during the computation is honoured between
+chunks (basin grids are integrated in tiles of about 0.25-0.5 s) and the report of what was
+complete is written, marked interrupted (tests/test_interrupt_chunks.py covers each kind)."""
 
 from __future__ import annotations
 
+import csv
+import json
 import os
 import signal
 import subprocess
@@ -72,21 +76,27 @@ def test_signal_during_basin_grid(tmp_path, sig, code):
     cmd = [sys.executable, "-m", "krit_cli.cli", "run", str(STUDIES / "basin_lorenz.yaml"), "--out", str(out),
            "--quiet"]
     p = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    lock = tmp_path / ".o.lock"
+    tiles = tmp_path / ".o.tiles"
     t0 = time.time()
-    while not lock.exists() and p.poll() is None and time.time() - t0 < 300:
-        time.sleep(0.05)  # the lock is taken after validation, just before the computation
-    time.sleep(1.0)
+    while not any(tiles.glob("tile_*.npz")) and p.poll() is None and time.time() - t0 < 600:
+        time.sleep(0.05)  # the first finished tile of the grid: the map is being integrated
     assert p.poll() is None, "the study finished before the signal; choose a longer one"
     t_sig = time.time()
     p.send_signal(sig)
-    rc = p.wait(timeout=120)
+    rc = p.wait(timeout=600)  # a cold numba cache compiles first (the signal waits for the first chunk)
     latency = time.time() - t_sig
     err = p.stderr.read()
     p.stderr.close()
     assert rc == code, (rc, err)
     assert "Traceback" not in err and "interrupted by" in err
-    # no output folder and no lock; only the finished tiles of the basin map are kept, for --resume
-    assert not out.exists() and sorted(x.name for x in tmp_path.iterdir()) in ([], [".o.tiles"])
-    print(f"signal {sig.name}: exit {rc} after {latency:.2f} s")
+    # the report of the finished tiles, marked interrupted; no lock, no staging folder; the finished
+    # tiles are kept for --resume
+    man = json.loads((out / "manifest.json").read_text())
+    assert man["status"] == "interrupted" and man["interrupted_by"] == sig.name
+    with open(out / "basin.csv", newline="") as fh:
+        rows = list(csv.reader(fh))
+    assert all(len(r) == len(rows[0]) for r in rows) and 0 < len(rows) - 1 < 10000
+    assert sorted(x.name for x in tmp_path.iterdir()) == [".o.tiles", "o"]
+    print(f"signal {sig.name}: exit {rc} after {latency:.2f} s (runner stopped after "
+          f"{man['timings_s']['interrupt_to_stop']:.2f} s)")
     assert latency < 30  # on an idle machine well under 1 s; the CI box is shared
