@@ -226,3 +226,48 @@ def test_trim_at_absurd_altitude_is_reported_not_internal_error(tmp_path):
     assert r.returncode == 1 and "internal error" not in r.stderr, r.stderr
     assert "non-finite" in r.stderr
     assert (out / "trims.csv").is_file()
+
+
+# ------------------------------------------------------------- probes at the study's own points (item 3)
+
+# in bounds at the default mu = 0.1 (and at the start mu = 0.1), out of bounds once mu > 0.5
+PARAM_DEPENDENT = HEAD + """\
+def rhs(x, p, out):
+    out[0] = p[0] - x[0] * x[0]
+    out[1] = -x[1]
+    if p[0] > 0.5:
+        out[7] = 1.0
+"""
+
+
+def test_model_out_of_bounds_only_at_the_range_end_is_refused(tmp_path):
+    study = _files(tmp_path, "import numpy as np\n" + PARAM_DEPENDENT)
+    r = _krit("validate", study)
+    _no_crash(r)
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    assert f"{study}:2:" in r.stderr and "model.file" in r.stderr and "out of bounds" in r.stderr, r.stderr
+    assert "upper end of continuation.range, mu = 1" in r.stderr, r.stderr
+    # the same model with a range that stays below 0.5 is valid
+    r = _krit("validate", study, "--set", "continuation.range=[0.0,0.4]")
+    assert r.returncode == 0, r.stderr
+
+
+def test_model_out_of_bounds_at_the_overridden_start_is_refused(tmp_path):
+    """--set continuation.start_value=0.7 moves the start (the defaults and mu = 0.1 are fine)."""
+    study = _files(tmp_path, "import numpy as np\n" + PARAM_DEPENDENT.replace("p[0] > 0.5", "p[0] > 0.65"))
+    assert _krit("validate", study, "--set", "continuation.range=[0.0,0.6]").returncode == 0
+    r = _krit("validate", study, "--set", "continuation.range=[0.0,0.8]", "--set", "continuation.start_value=0.7")
+    assert r.returncode == 2 and "the study's start" in r.stderr, r.stderr
+
+
+def test_study_points_are_the_start_and_range_ends():
+    from krit_cli.models.user_probe import study_points
+    from krit_cli.schema import load_study
+
+    from conftest import STUDIES
+
+    loaded = load_study(STUDIES / "lorenz.yaml", [])
+    pts = study_points(loaded.study, loaded.model)
+    k = loaded.model.param_index(loaded.study.continuation.parameter)
+    lo, hi = loaded.study.continuation.range
+    assert [p[k] for _, _, p in pts] == [loaded.study.start_parameter_value(loaded.model), lo, hi]

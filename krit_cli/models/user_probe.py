@@ -77,8 +77,30 @@ def _python_error_line(py_func, args, file: str) -> str:
     return ""
 
 
-def probe_functions(module, file: str, states, params) -> list[str]:
-    """Compile rhs/jac with bounds checking and probe them at the defaults (child side)."""
+def probe_functions(module, file: str, states, params, points=None) -> list[str]:
+    """Compile rhs/jac with bounds checking and probe them at the defaults and at ``points``
+    [(label, x, p)] in internal units (the study's start and parameter range ends; child side)."""
+    import numpy as np
+
+    x0 = np.array([q.default for q in states], dtype=np.float64)
+    p0 = np.array([q.default for q in params], dtype=np.float64)
+    todo = [("", x0, p0)] + [(lab, np.asarray(x, dtype=np.float64), np.asarray(pp, dtype=np.float64))
+                             for lab, x, pp in (points or [])]
+    compiled: dict = {}
+    problems: list[str] = []
+    for label, x, pp in todo:
+        if x.shape != x0.shape or pp.shape != p0.shape:
+            continue
+        found = _probe_point(module, file, states, params, x, pp, label, compiled)
+        problems += found
+        if found:
+            break  # one point's problems are enough to fix first
+    return problems
+
+
+def _probe_point(module, file: str, states, params, x0, p0, label: str, compiled: dict) -> list[str]:
+    """The problems of rhs/jac at one point (x0, p0); ``compiled`` keeps the bounds-checked
+    functions between points."""
     import numpy as np
     from numba import njit
 
@@ -86,9 +108,7 @@ def probe_functions(module, file: str, states, params) -> list[str]:
     from .user import _first_numba_line
 
     n, m = len(states), len(params)
-    x0 = np.array([q.default for q in states], dtype=np.float64)
-    p0 = np.array([q.default for q in params], dtype=np.float64)
-    where = point_text(states, params, x0, p0)
+    where = point_text(states, params, x0, p0) + (f" ({label})" if label else "")
     problems: list[str] = []
     specs = [("rhs", RHS_SIG, (n,), "out", lambda i: f" (d {states[i[0]].name}/dt)")]
     if getattr(module, "jac", None) is not None:
@@ -100,17 +120,21 @@ def probe_functions(module, file: str, states, params) -> list[str]:
             problems.append(f"'{fname}' must be a function")
             continue
         py = getattr(fn, "py_func", fn)
-        try:
-            compiled = njit(sig, boundscheck=True)(py)
-        except Exception as exc:  # noqa: BLE001
-            problems.append(f"numba cannot compile '{fname}': {_first_numba_line(exc, file)}")
+        if fname not in compiled:
+            try:
+                compiled[fname] = njit(sig, boundscheck=True)(py)
+            except Exception as exc:  # noqa: BLE001
+                compiled[fname] = None
+                problems.append(f"numba cannot compile '{fname}': {_first_numba_line(exc, file)}")
+                continue
+        if compiled[fname] is None:
             continue
         results = []
         for fill in (np.nan, _SENTINEL):
             x, p = x0.copy(), p0.copy()
             buf = np.full(shape, fill)
             try:
-                compiled(x, p, buf)
+                compiled[fname](x, p, buf)
             except IndexError as exc:
                 line = _python_error_line(py, (x0, p0, np.full(shape, fill)), file)
                 problems.append(f"'{fname}' indexes out of bounds ({exc}; x and out have {n} entries, p has {m}"
@@ -135,7 +159,7 @@ def probe_functions(module, file: str, states, params) -> list[str]:
 # ------------------------------------------------------------------------------------------- child
 
 
-def _child(file: str, result_path: str) -> int:
+def _child(file: str, result_path: str, points_path: str | None = None) -> int:
     def report(payload: dict) -> None:
         with open(result_path, "w") as fh:
             json.dump(payload, fh)
@@ -180,9 +204,13 @@ def _child(file: str, result_path: str) -> int:
     except UserModelError:
         report({"problems": []})  # reported again, in the same words, by the parent
         return 0
-    stage("compiling and calling rhs/jac at the defaults")
+    points = []
+    if points_path:
+        with open(points_path) as fh:
+            points = json.load(fh)
+    stage("compiling and calling rhs/jac at the defaults" + (" and the study's points" if points else ""))
     try:
-        problems = probe_functions(module, file, states, params)
+        problems = probe_functions(module, file, states, params, points)
     except SystemExit as exc:
         problems = [f"the model called sys.exit({exc.code!r}) while being probed"]
     report({"problems": [f"{file}: {line}" for line in problems]})
@@ -191,7 +219,7 @@ def _child(file: str, result_path: str) -> int:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    return _child(argv[0], argv[1])
+    return _child(argv[0], argv[1], argv[2] if len(argv) > 2 else None)
 
 
 # ------------------------------------------------------------------------------------------ parent
@@ -204,8 +232,9 @@ def _signal_name(rc: int) -> str:
         return f"signal {-rc}"
 
 
-def _verdict_path(file: str) -> Path | None:
-    """Where a clean probe of this exact file content is remembered (next to numba's cache)."""
+def _verdict_path(file: str, points=None) -> Path | None:
+    """Where a clean probe of this exact file content (and probe points) is remembered (next to
+    numba's cache)."""
     import hashlib
 
     import numba
@@ -216,21 +245,24 @@ def _verdict_path(file: str) -> Path | None:
         data = Path(file).read_bytes()
     except OSError:
         return None
-    key = hashlib.sha256(data + f"|{__version__}|{sys.version}|{numba.__version__}".encode()).hexdigest()[:20]
+    extra = json.dumps(points or [], sort_keys=True)
+    key = hashlib.sha256(data + f"|{__version__}|{sys.version}|{numba.__version__}|{extra}".encode()).hexdigest()[:20]
     return Path(file).parent / "__pycache__" / f"{Path(file).stem}.krit-probe-{key}.ok"
 
 
-def probe_model_file(path) -> list[str]:
+def probe_model_file(path, points=None) -> list[str]:
     """Run the probe child on ``path``; the problems found (each starts with the file).
 
-    A clean verdict is remembered per file content (and krit / Python / numba version), so
-    an unchanged model is probed once, not on every run.
+    ``points``: [(label, x, p)] in internal units probed after the defaults (see
+    :func:`probe_study`). A clean verdict is remembered per file content and points (and krit /
+    Python / numba version), so an unchanged model is probed once, not on every run.
     """
     file = str(Path(path).resolve())
-    verdict = _verdict_path(file)
+    points = [(str(lab), [float(v) for v in x], [float(v) for v in p]) for lab, x, p in (points or [])]
+    verdict = _verdict_path(file, points)
     if verdict is not None and verdict.is_file():
         return []
-    problems = _probe_in_child(file)
+    problems = _probe_in_child(file, points)
     if not problems and verdict is not None:
         try:
             verdict.parent.mkdir(exist_ok=True)
@@ -240,7 +272,7 @@ def probe_model_file(path) -> list[str]:
     return problems
 
 
-def _probe_in_child(file: str) -> list[str]:
+def _probe_in_child(file: str, points=None) -> list[str]:
     root = str(Path(__file__).resolve().parents[2])
     env = dict(os.environ)
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
@@ -248,6 +280,10 @@ def _probe_in_child(file: str) -> list[str]:
         result = os.path.join(tmp, "result.json")
         cmd = [sys.executable, "-c", "import sys; from krit_cli.models.user_probe import main; sys.exit(main())",
                file, result]
+        if points:
+            with open(os.path.join(tmp, "points.json"), "w") as fh:
+                json.dump(points, fh)
+            cmd.append(os.path.join(tmp, "points.json"))
         try:
             proc = subprocess.run(cmd, cwd=str(Path(file).parent), env=env, stdin=subprocess.DEVNULL,
                                   capture_output=True, text=True, errors="replace", timeout=PROBE_TIMEOUT_S)
@@ -266,6 +302,56 @@ def _probe_in_child(file: str) -> list[str]:
         extra = f"; last message: {tail[0][:300]}" if tail else ""
         return [f"{file}: the model file ended the process ({how}; os._exit, a crash or an abort) during "
                 f"the {stage} stage of probing{extra}"]
+
+
+# ------------------------------------------------------------------------------ the study's points
+
+
+def study_points(study, model) -> list[tuple[str, list, list]]:
+    """Where a study will call the model first, in internal units: its start state at its
+    parameters (after --set), and for a continuation both ends of the parameter range; a
+    simulation's explicit start states with their parameters. [(label, x, p)]."""
+    import numpy as np
+
+    out = []
+    try:
+        p = model.param_vector(getattr(study, "parameters", None) or {})
+    except (KeyError, ValueError):
+        return out
+    start = getattr(study, "start", None)
+    state = getattr(start, "state", None) if start is not None else None
+    x = model.state_vector(state) if state else model.state_vector(None)
+    c = getattr(study, "continuation", None)
+    if c is not None and getattr(c, "parameter", None) in model.param_names:
+        from .base import to_internal
+
+        k = model.param_index(c.parameter)
+        unit = model.parameters[k].unit
+        p1 = p.copy()
+        p1[k] = to_internal(float(study.start_parameter_value(model)), unit)
+        out.append(("the study's start", x, p1))
+        for end, value in (("lower", c.range[0]), ("upper", c.range[1])):
+            pe = p.copy()
+            pe[k] = to_internal(float(value), unit)
+            out.append((f"the {end} end of continuation.range, {c.parameter} = {float(value):g}", x, pe))
+    else:
+        out.append(("the study's start state and parameters", x, p))
+    for i, case in enumerate(getattr(study, "initial_conditions", None) or []):
+        if getattr(case, "state", None) is not None:
+            pc = model.param_vector({**(study.parameters or {}), **(case.parameters or {})})
+            out.append((f"initial_conditions[{i}]", model.state_vector(case.state), pc))
+    return [(lab, np.asarray(xx, dtype=float).tolist(), np.asarray(pp, dtype=float).tolist())
+            for lab, xx, pp in out if np.all(np.isfinite(xx)) and np.all(np.isfinite(pp))]
+
+
+def probe_study(study, model) -> list[str]:
+    """The probe problems of a user model at the study's own points (:func:`study_points`);
+    empty for a built-in or tabulated model. Called by the loader after the study's checks,
+    so that a model failing only at some parameter value is refused (exit 2) before any work."""
+    src = getattr(model, "source", None)
+    if not src or src in ("built-in", "tabulated") or not Path(src).is_file() or not Path(src).suffix == ".py":
+        return []
+    return probe_model_file(src, study_points(study, model))
 
 
 def _read(path: str) -> str:

@@ -448,6 +448,11 @@ def load_study(path, overrides: list[str] | tuple[str, ...] = (), *, with_model:
         problems = study.check(model)
         if problems:
             raise StudyError([_located_problem(source, *problem) for problem in problems])
+        from ..models.user_probe import probe_study
+
+        probed = probe_study(study, model)  # a user model at the study's start and range ends (issue 14)
+        if probed:
+            raise StudyError([f"{source.where(('model', 'file'))}: model.file: {line}" for line in probed])
     return LoadedStudy(study, model, path, data, source, list(overrides))
 
 
