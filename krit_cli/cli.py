@@ -77,12 +77,22 @@ class _ModelFailure(Exception):
 
 
 class _ProgressBar:
-    """A rich progress bar on stderr driven by the runner's progress callback."""
+    """A rich progress bar on stderr driven by the runner's progress callback.
+
+    Each stage (a new description) restarts the bar, so that its ETA is that of the stage's
+    chunks (branches, orbit families, cases, rows, curves, basin nodes); while the kernels of
+    the study's kind are not yet compiled for these sources (:func:`_kernels_cold`) every stage
+    says "compiling kernels (first run only)". rich redraws from its own thread, so the clock
+    runs on while numba compiles or loads its cache. ``events`` records (stage, done, total).
+    """
 
     def __init__(self, quiet: bool):
         self.quiet = quiet
         self.progress = None
         self.task = None
+        self.cold = False
+        self.stage = None
+        self.events: list[tuple[str, int, int]] = []
 
     def __enter__(self):
         if not self.quiet and _stderr_is_terminal():
@@ -99,8 +109,14 @@ class _ProgressBar:
         return self
 
     def __call__(self, stage: str, done: int, total: int) -> None:
+        text = _stage_text(stage, self.cold)
+        self.events.append((text, int(done), int(total)))
         if self.progress is not None:
-            self.progress.update(self.task, description=stage, completed=done, total=max(total, 1))
+            if text != self.stage:  # a new stage: a new clock for its ETA
+                self.progress.reset(self.task, total=max(total, 1), completed=done, description=text)
+            else:
+                self.progress.update(self.task, description=text, completed=done, total=max(total, 1))
+        self.stage = text
 
     def __exit__(self, *exc):
         if self.progress is not None:
@@ -168,10 +184,17 @@ def _run_interruptible(runner, loaded, bar):
     what is complete (``result.interrupted``); a signal just after it returned marks it too."""
     from .runners import _interrupt
 
+    kind = loaded.study.kind
+    if isinstance(bar, _ProgressBar):
+        bar.cold = _kernels_cold(kind)
     with _interrupt.deferred():
         result = runner(loaded, bar)
         sig = result.interrupted or _interrupt.requested()
         latency = _interrupt.seconds_since()  # signal -> runner returned (its last chunk finished)
+    if isinstance(bar, _ProgressBar):
+        if not sig:
+            _mark_warm(kind)
+        bar.cold = False
     if sig:
         result.interrupted = sig
         if latency is not None:
@@ -179,6 +202,57 @@ def _run_interruptible(runner, loaded, bar):
         result.warnings.append(f"interrupted by {sig}: the report holds what was complete when the signal "
                                "came (every figure is marked INTERRUPTED)")
     return result
+
+
+# ---------------------------------------------------------------------------- progress: first-run compilation (item 8)
+
+COMPILING = "compiling kernels (first run only)"
+
+
+def _stage_text(stage: str, cold: bool) -> str:
+    """The bar's text of a stage: while the kernels are cold it says so, the stage after it."""
+    return f"{COMPILING}: {stage}" if cold else stage
+
+
+def _warm_marker(kind: str):
+    """The file that says the kernels of ``kind`` ran once with these sources: in numba's cache
+    folder for krit (the one numerics/core/jitcache.py's locators choose), named by the source
+    tree's hash, so any edit of numerics/ or models/ makes it cold again. None if no writable
+    cache folder."""
+    from .numerics.core import jitcache
+
+    for cls in jitcache.LOCATORS:
+        try:
+            loc = cls.from_function(jitcache.install, jitcache.__file__)  # any function of that file
+            if loc is None:
+                continue
+            loc.ensure_cache_path()
+        except (OSError, RuntimeError):
+            continue
+        return Path(loc.get_cache_path()) / f"krit-warm-{kind}-{jitcache.tree_hash()[:16]}"
+    return None
+
+
+def _kernels_cold(kind: str) -> bool:
+    """True when this kind has not run to its end with these sources (cheap: one stat)."""
+    try:
+        marker = _warm_marker(kind)
+    except Exception:  # noqa: BLE001 - never let the progress bar stop a run
+        return False
+    return marker is not None and not marker.exists()
+
+
+def _mark_warm(kind: str) -> None:
+    """After a complete run: the kernels of ``kind`` are compiled and cached (older marks removed)."""
+    try:
+        marker = _warm_marker(kind)
+        if marker is None or marker.exists():
+            return
+        for old in marker.parent.glob(f"krit-warm-{kind}-*"):
+            old.unlink(missing_ok=True)
+        marker.write_text("the kernels of this study kind are compiled for these sources\n")
+    except OSError:
+        pass
 
 
 def _figure_mark(interrupted):

@@ -32,6 +32,7 @@ from ..models.base import ModelOutputs, Quantity, model_outputs, to_interface, t
 from ..numerics.core.derivatives import FD_STEP
 from ..numerics.core.signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
 from . import Progress, StudyResult, no_progress, register_runner
+from ._interrupt import stop
 
 INPUT, PARAMETER = 0, 1
 
@@ -174,6 +175,9 @@ def sign_regions(x: np.ndarray, y: np.ndarray, positive: bool = True) -> list[tu
     return regions
 
 
+SWEEP_CHUNK = 2000  # rows per kernel call: an interrupt is seen between chunks
+
+
 @register_runner("sweep")
 def run(loaded, progress: Progress = no_progress) -> SweepResult:
     """Evaluate the study's outputs and derivatives on its grid (see module docstring)."""
@@ -208,13 +212,22 @@ def run(loaded, progress: Progress = no_progress) -> SweepResult:
     n_out = len(outs.names)
     values = np.empty((len(grid), n_out))
     derivs = np.empty((len(grid), max(1, len(d_kind)) * n_out))
-    progress("evaluating outputs", 0, 1)
     t0 = time.perf_counter()
-    sweep_kernel(outs.function, np.ascontiguousarray(u0), np.ascontiguousarray(p0), vkind, vindex,
-                 np.ascontiguousarray(grid), np.array(d_kind, dtype=np.int64), np.array(d_index, dtype=np.int64),
-                 np.array(d_step, dtype=np.float64), values, derivs)
+    args = (np.array(d_kind, dtype=np.int64), np.array(d_index, dtype=np.int64), np.array(d_step, dtype=np.float64))
+    u0c, p0c, gridc = np.ascontiguousarray(u0), np.ascontiguousarray(p0), np.ascontiguousarray(grid)
+    done = 0
+    for a in range(0, len(grid), SWEEP_CHUNK):  # rows are independent: any chunking gives the same values
+        if stop(result):
+            break
+        progress("evaluating outputs (rows)", a, len(grid))
+        b = min(len(grid), a + SWEEP_CHUNK)
+        sweep_kernel(outs.function, u0c, p0c, vkind, vindex, gridc[a:b], *args, values[a:b], derivs[a:b])
+        done = b
     result.timings["kernel"] = time.perf_counter() - t0
-    progress("evaluating outputs", 1, 1)
+    progress("evaluating outputs (rows)", done, len(grid))
+    if done < len(grid):  # interrupted: only the complete rows
+        grid, values, derivs = grid[:done], values[:done], derivs[:done]
+        result.grid = grid
 
     selected = study.outputs if study.outputs is not None else list(outs.names)
     for name in selected:
