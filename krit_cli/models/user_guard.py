@@ -77,12 +77,15 @@ class GuardRecord:
 
 
 def _file_stamp(compiled) -> str | None:
-    """SHA-256 (16 hex digits) of the file that defines the user's function, None if unreadable."""
+    """SHA-256 (16 hex digits) of the file that defines the user's function and its module's
+    name, None if unreadable."""
     py = getattr(compiled, "py_func", None)
     try:
-        return hashlib.sha256(open(py.__code__.co_filename, "rb").read()).hexdigest()[:16]
+        digest = hashlib.sha256(open(py.__code__.co_filename, "rb").read()).hexdigest()[:16]
     except (AttributeError, OSError):
         return None
+    # the module name too (krit_user_model_<hash of the path>): the cached code refers to it
+    return f"{digest}_{''.join(c if c.isalnum() else '_' for c in str(py.__module__))}"
 
 
 def guard(compiled, kind: str, n: int, m: int):
@@ -98,7 +101,10 @@ def guard(compiled, kind: str, n: int, m: int):
     record = GuardRecord(n, m)
     stamp = _file_stamp(compiled)
     if stamp is not None:
-        return _cached_guard(compiled, kind, n, m, record, stamp), record
+        try:
+            return _cached_guard(compiled, kind, n, m, record, stamp), record
+        except Exception:  # noqa: BLE001 - an unusable cache entry: compile the guard uncached
+            pass
     return _constant_guard(compiled, kind, n, m, record), record
 
 

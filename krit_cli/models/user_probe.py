@@ -79,7 +79,10 @@ def _python_error_line(py_func, args, file: str) -> str:
 
 def probe_functions(module, file: str, states, params, points=None) -> list[str]:
     """Compile rhs/jac with bounds checking and probe them at the defaults and at ``points``
-    [(label, x, p)] in internal units (the study's start and parameter range ends; child side)."""
+    [(label, x, p)] in internal units (the study's start and parameter range ends; child side).
+    At the defaults every problem counts; at a study point only the unsafe ones (an index out of
+    bounds, an entry not written, an input changed): a model that raises or gives NaN there is
+    left to the run-time guard, which reports it as a model failure and keeps what was computed."""
     import numpy as np
 
     x0 = np.array([q.default for q in states], dtype=np.float64)
@@ -92,10 +95,16 @@ def probe_functions(module, file: str, states, params, points=None) -> list[str]
         if x.shape != x0.shape or pp.shape != p0.shape:
             continue
         found = _probe_point(module, file, states, params, x, pp, label, compiled)
+        if label:  # a study point: only what the run-time guard cannot make safe (memory, unwritten
+            # entries, changed inputs); a raise or NaN there is a reported model failure of the run
+            found = [f for f in found if any(k in f for k in _UNSAFE)]
         problems += found
         if found:
             break  # one point's problems are enough to fix first
     return problems
+
+
+_UNSAFE = ("indexes out of bounds", "does not write", "changes its input", "numba cannot compile")
 
 
 def _probe_point(module, file: str, states, params, x0, p0, label: str, compiled: dict) -> list[str]:
