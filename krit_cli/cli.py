@@ -2,8 +2,10 @@
 
 Exit status: 0 success; 2 invalid input (reported before any work starts); 1 a numerical
 failure or a failure of the user's model (everything computed is still written, the failure
-is stated in the report and on stderr); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM
-(nothing new written, a previous output left as it was).
+is stated in the report and on stderr); 130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM: a
+signal during the computation stops it at the next chunk boundary and the report of what was
+complete is written, marked interrupted (manifest ``status``, figures); a signal while loading,
+writing, or a second signal, stops at once with nothing new written (a previous output is left).
 """
 
 from __future__ import annotations
@@ -75,12 +77,22 @@ class _ModelFailure(Exception):
 
 
 class _ProgressBar:
-    """A rich progress bar on stderr driven by the runner's progress callback."""
+    """A rich progress bar on stderr driven by the runner's progress callback.
+
+    Each stage (a new description) restarts the bar, so that its ETA is that of the stage's
+    chunks (branches, orbit families, cases, rows, curves, basin nodes); while the kernels of
+    the study's kind are not yet compiled for these sources (:func:`_kernels_cold`) every stage
+    says "compiling kernels (first run only)". rich redraws from its own thread, so the clock
+    runs on while numba compiles or loads its cache. ``events`` records (stage, done, total).
+    """
 
     def __init__(self, quiet: bool):
         self.quiet = quiet
         self.progress = None
         self.task = None
+        self.cold = False
+        self.stage = None
+        self.events: list[tuple[str, int, int]] = []
 
     def __enter__(self):
         if not self.quiet and _stderr_is_terminal():
@@ -97,8 +109,14 @@ class _ProgressBar:
         return self
 
     def __call__(self, stage: str, done: int, total: int) -> None:
+        text = _stage_text(stage, self.cold)
+        self.events.append((text, int(done), int(total)))
         if self.progress is not None:
-            self.progress.update(self.task, description=stage, completed=done, total=max(total, 1))
+            if text != self.stage:  # a new stage: a new clock for its ETA
+                self.progress.reset(self.task, total=max(total, 1), completed=done, description=text)
+            else:
+                self.progress.update(self.task, description=text, completed=done, total=max(total, 1))
+        self.stage = text
 
     def __exit__(self, *exc):
         if self.progress is not None:
@@ -142,13 +160,125 @@ def _run_one(study: Path, out: Optional[Path], set_, quiet: bool, json_: bool = 
     try:
         _run(study, out, set_, quiet, t_start, resume, json_)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the lock and any staging folder are already cleaned up
-        terminated = isinstance(exc, _Terminated)
+        terminated = _is_sigterm(exc)
         _err(f"krit: interrupted by {'SIGTERM' if terminated else 'SIGINT (Ctrl-C)'}; nothing new was written "
              f"(a previous output folder is left as it was)")
         raise typer.Exit(EXIT_SIGTERM if terminated else EXIT_SIGINT)
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+# ---------------------------------------------------------------------------- interrupts between chunks (issue 14, item 7)
+
+
+def _is_sigterm(exc: BaseException) -> bool:
+    """A KeyboardInterrupt that stands for SIGTERM: krit's own, or the second signal (or the
+    stop of a numerics loop) after a SIGTERM during the runner (runners/_interrupt.py)."""
+    from .runners import _interrupt
+
+    if isinstance(exc, _Terminated):
+        return True
+    if isinstance(exc, _interrupt.Escalated):
+        return exc.signum == signal.SIGTERM
+    return isinstance(exc, _interrupt.Interrupted) and _interrupt.last() == "SIGTERM"
+
+
+def _run_interruptible(runner, loaded, bar):
+    """The runner with SIGINT/SIGTERM deferred to its chunk boundaries: a signal makes it return
+    what is complete (``result.interrupted``); a signal just after it returned marks it too."""
+    from .runners import _interrupt
+
+    kind = loaded.study.kind
+    if isinstance(bar, _ProgressBar):
+        bar.cold = _kernels_cold(kind)
+    with _interrupt.deferred():
+        result = runner(loaded, bar)
+        sig = result.interrupted or _interrupt.requested()
+        latency = _interrupt.seconds_since()  # signal -> runner returned (its last chunk finished)
+    if isinstance(bar, _ProgressBar):
+        if not sig:
+            _mark_warm(kind)
+        bar.cold = False
+    if sig:
+        result.interrupted = sig
+        if latency is not None:
+            result.timings["interrupt_to_stop"] = latency
+        result.warnings.append(f"interrupted by {sig}: the report holds what was complete when the signal "
+                               "came (every figure is marked INTERRUPTED)")
+    return result
+
+
+# ---------------------------------------------------------------------------- progress: first-run compilation (item 8)
+
+COMPILING = "compiling kernels (first run only)"
+
+
+def _stage_text(stage: str, cold: bool) -> str:
+    """The bar's text of a stage: while the kernels are cold it says so, the stage after it."""
+    return f"{COMPILING}: {stage}" if cold else stage
+
+
+def _warm_marker(kind: str):
+    """The file that says the kernels of ``kind`` ran once with these sources: in numba's cache
+    folder for krit (the one numerics/core/jitcache.py's locators choose), named by the source
+    tree's hash, so any edit of numerics/ or models/ makes it cold again. None if no writable
+    cache folder."""
+    from .numerics.core import jitcache
+
+    for cls in jitcache.LOCATORS:
+        try:
+            loc = cls.from_function(jitcache.install, jitcache.__file__)  # any function of that file
+            if loc is None:
+                continue
+            loc.ensure_cache_path()
+        except (OSError, RuntimeError):
+            continue
+        return Path(loc.get_cache_path()) / f"krit-warm-{kind}-{jitcache.tree_hash()[:16]}"
+    return None
+
+
+def _kernels_cold(kind: str) -> bool:
+    """True when this kind has not run to its end with these sources (cheap: one stat)."""
+    try:
+        marker = _warm_marker(kind)
+    except Exception:  # noqa: BLE001 - never let the progress bar stop a run
+        return False
+    return marker is not None and not marker.exists()
+
+
+def _mark_warm(kind: str) -> None:
+    """After a complete run: the kernels of ``kind`` are compiled and cached (older marks removed)."""
+    try:
+        marker = _warm_marker(kind)
+        if marker is None or marker.exists():
+            return
+        for old in marker.parent.glob(f"krit-warm-{kind}-*"):
+            old.unlink(missing_ok=True)
+        marker.write_text("the kernels of this study kind are compiled for these sources\n")
+    except OSError:
+        pass
+
+
+def _figure_mark(interrupted):
+    """Every figure of an interrupted report carries a visible INTERRUPTED mark."""
+    from .reports.plotting import figure_mark
+
+    return figure_mark(f"INTERRUPTED ({interrupted})" if interrupted else None)
+
+
+def _exit_if_interrupted(result, out_dir, files, json_: bool) -> None:
+    """Exit 130 (SIGINT) or 143 (SIGTERM) after an interrupted report was written."""
+    if not result.interrupted:
+        return
+    code = EXIT_SIGTERM if result.interrupted == "SIGTERM" else EXIT_SIGINT
+    if json_:
+        summary = json_summary(result, out_dir, files, code)
+        summary["status"] = "interrupted"
+        typer.echo(json.dumps(summary))
+    _err(f"krit: {result.study.name}: interrupted by {result.interrupted}; what was complete is written to "
+         f"{out_dir} (manifest status 'interrupted')")
+    raise typer.Exit(code)
 
 
 class _Terminated(KeyboardInterrupt):
@@ -196,7 +326,8 @@ def _run(study, out, set_, quiet, t_start, resume=False, json_=False) -> None:
             result, files, t_run = _guarded_compute(loaded, runner, report, out_dir, study, list(set_), bar,
                                                     t_start, t_loaded, s)
             if store is not None:
-                store.finish()
+                if not result.interrupted:  # an interrupted map keeps its finished tiles for --resume
+                    store.finish()
                 if store.note:
                     result.warnings.append(store.note)
                 if store.loaded_tiles:
@@ -205,6 +336,7 @@ def _run(study, out, set_, quiet, t_start, resume=False, json_=False) -> None:
     elapsed = time.perf_counter() - t_start
     for w in result.warnings:
         _err(f"warning: {w}")
+    _exit_if_interrupted(result, out_dir, files, json_)
     if json_:
         typer.echo(json.dumps(json_summary(result, out_dir, files, EXIT_FAILURE if result.failures else EXIT_OK)))
     if result.failures:
@@ -281,7 +413,7 @@ def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t
 
     reset_guards(loaded.model)
     try:
-        result = runner(loaded, bar)
+        result = _run_interruptible(runner, loaded, bar)
     except Exception:
         failed = model_failures(loaded.model)
         if failed:  # the user's model raised and the runner could not recover: say so, not "internal error"
@@ -298,7 +430,9 @@ def _compute_and_write(loaded, runner, report, out_dir, study, overrides, bar, t
         "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "timings": {"load_and_validate": round(t_loaded - t_start, 6)},
     }
-    with staged_directory(out_dir) as stage:
+    if result.interrupted:
+        meta["interrupted"] = result.interrupted
+    with staged_directory(out_dir) as stage, _figure_mark(result.interrupted):
         files = report(result, stage, meta)
     bar("writing the report", 1, 1)
     return result, files, t_run

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..models.base import to_interface, to_internal
 from . import Progress, StudyResult, no_progress, register_runner
+from ._interrupt import stop
 
 
 @dataclass
@@ -231,6 +232,8 @@ def _run(loaded, progress, executor) -> SchedulingResult:
     conv = it.EllipsoidStop(eq.x[None, :], eq.P[None, :, :], np.array([eq.level]))
     # ---- the outside law's attractor and the margin
     oa = study.outside_attractor
+    if stop(result):  # an interrupt between stages: what is complete is kept
+        return result
     if oa is not None:
         progress("outside attractor", 0, 1)
         orb, msg = B.orbit_attractor(model.funcs, _vec(model, xe, oa.orbit), float(oa.period), p_out, ig,
@@ -256,9 +259,9 @@ def _run(loaded, progress, executor) -> SchedulingResult:
     # ---- the scheduled loop: basin map and ensemble, classified on entering the Lyapunov ellipsoid or
     # the larger set certified by the inside law's time-T flow map (numerics/scheduling/settle.py)
     T = study.integration.t_max
-    if study.checks.map is not None or study.checks.ensemble is not None:
+    if (study.checks.map is not None or study.checks.ensemble is not None) and not stop(result):
         conv = _with_settled_set(result, model, xe, p_in, sched, eq, conv, kw, progress)
-    if study.checks.map is not None:
+    if study.checks.map is not None and not stop(result):
         mp = study.checks.map
         (u0, u1), (v0, v1) = mp.ranges[qi.name], mp.ranges[qj.name]
         plane = B.SectionPlane.axes(xe, i, j)
@@ -274,14 +277,14 @@ def _run(loaded, progress, executor) -> SchedulingResult:
             result.failures.append(f"scheduled loop: {bad} of {X0.shape[0]} section nodes do not converge to the "
                                    f"equilibrium within {T:g} s")
         result.timings["scheduled map"] = ens.elapsed
-    if study.checks.ensemble is not None:
+    if study.checks.ensemble is not None and not stop(result):
         result.ensemble = _ensemble(study, model, p, sched, xe, conv, kw, progress, executor)
         e = result.ensemble
         if e["converged"] < e["n"]:
             result.failures.append(f"scheduled loop: {e['n'] - e['converged']} of {e['n']} random starts do not "
                                    f"converge to the equilibrium within {T:g} s")
         result.timings["ensemble"] = e["elapsed"]
-    if study.time_histories is not None:
+    if study.time_histories is not None and not stop(result):
         t1 = time.perf_counter()
         result.histories = _histories(study, model, p, sched, xe, kw, result)
         result.timings["time histories"] = time.perf_counter() - t1
@@ -393,6 +396,8 @@ def _histories(study, model, p, sched, xe, kw, result) -> list:
     out = []
     starts = []
     for c, case in enumerate(hs.cases):
+        if stop(result):
+            break
         pc = model.param_vector({**study.parameters, **case.parameters})
         x0 = starts[case.from_case].copy() if case.from_case is not None else _vec(model, xe, case.state)
         if case.settle > 0 and case.from_case is None:
