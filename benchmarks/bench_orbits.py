@@ -95,7 +95,7 @@ def _kernel_counts(funcs, st, p, k, s):
     kernel = col.continue_kernel
 
     def spy(*a):
-        cap["info"] = a[-1]
+        cap["info"] = a[-1].info
         return kernel(*a)
 
     col.continue_kernel = spy

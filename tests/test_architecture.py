@@ -155,9 +155,7 @@ def test_numerics_module_size(path):
 
 MAX_FUNCTION_LINES = 150
 # "module path::function" -> why it may exceed MAX_FUNCTION_LINES
-FUNCTION_EXCEPTIONS = {
-    "numerics/orbits/collocation/kernel.py::continue_kernel": "not split yet (issue 13 item 2, open): 319 lines",
-}
+FUNCTION_EXCEPTIONS: dict[str, str] = {}
 
 
 def test_numerics_function_size():

@@ -81,38 +81,19 @@ class OrbitSettings:
     param_weight: float = 1.0
     max_special: int = 50
 
-    def vector(self) -> np.ndarray:
-        s = np.zeros(col.N_SETTINGS)
-        s[col.S_DS] = self.ds
-        s[col.S_DS_MIN] = self.ds_min
-        s[col.S_DS_MAX] = self.ds_max
-        s[col.S_TOL] = self.newton_tol
-        s[col.S_MAXIT] = self.max_newton_iter
-        s[col.S_MAXP] = self.max_points
-        s[col.S_PMIN] = self.param_min
-        s[col.S_PMAX] = self.param_max
-        s[col.S_TMAX] = self.period_max
-        s[col.S_ADAPT] = self.adapt_every
-        s[col.S_FLQ_TOL] = self.floquet_tol
-        s[col.S_DET_LPC] = float(self.detect_lpc)
-        s[col.S_DET_PD] = float(self.detect_pd)
-        s[col.S_DET_NS] = float(self.detect_ns)
-        s[col.S_DET_BPC] = float(self.detect_bpc)
-        s[col.S_GROWTH] = self.step_growth
-        s[col.S_AMP_MIN] = self.amplitude_min
-        s[col.S_LOC_TOL] = self.locate_tol
-        s[col.S_LOC_MAXIT] = self.locate_max_iter
-        s[col.S_HOM_WIN] = self.homoclinic_window
-        s[col.S_PWEIGHT] = self.param_weight
-        s[col.S_FAST_IT] = self.fast_iter
-        s[col.S_CHORD] = self.chord_contraction
-        s[col.S_LAG] = float(self.lag_jacobian)
-        s[col.S_CHORD_TARGET] = self.chord_target
-        s[col.S_RETRY] = float(self.retry_plain)
-        s[col.S_FACT_COST] = self.factorization_cost
-        s[col.S_QUAD] = float(self.quadratic_predictor)
-        s[col.S_JUMP] = self.max_step_ratio
-        return s
+    def kernel_record(self, n: int) -> col.OrbitKnobs:
+        """The settings as the kernel's record (``factorization_cost`` 0 resolved to 4 + 0.3 n for n states)."""
+        fc = float(self.factorization_cost) if self.factorization_cost > 0.0 else 4.0 + 0.3 * n
+        nk = col.NewtonKnobs(float(self.newton_tol), int(self.max_newton_iter), float(self.chord_contraction),
+                             float(self.chord_target), fc, float(self.param_weight))
+        return col.OrbitKnobs(
+            float(self.ds), float(self.ds_min), float(self.ds_max), int(self.max_points), float(self.param_min),
+            float(self.param_max), float(self.period_max), int(self.adapt_every), float(self.floquet_tol),
+            bool(self.detect_lpc), bool(self.detect_pd), bool(self.detect_ns), bool(self.detect_bpc),
+            float(self.step_growth), int(self.fast_iter), float(self.amplitude_min), float(self.locate_tol),
+            int(self.locate_max_iter), int(self.homoclinic_window), bool(self.quadratic_predictor),
+            bool(self.retry_plain), bool(self.lag_jacobian), float(self.max_step_ratio), nk,
+        )  # fmt: skip
 
 
 @dataclass
@@ -515,6 +496,15 @@ _STATUS_TEXT = {
 }
 
 
+def _kernel_entry():
+    """The compiled continuation kernel for its one explicit signature. The dispatcher would type
+    the records (``numba.typeof`` of a NamedTuple of 19 arrays: ~0.5 ms per call in Python, 3-5 %
+    of a 40-step A->B run); the compiled entry point unboxes them with the known types."""
+    k = col.continue_kernel
+    overloads = getattr(k, "overloads", None)  # absent when a benchmark or test wraps the kernel
+    return overloads[k.signatures[0]].entry_point if overloads else k
+
+
 def continue_orbits(funcs, start: OrbitStart, p=None, param_index=None, settings: OrbitSettings | None = None, *,
                     branch_id=0, direction=+1, param_name="", source=None) -> OrbitBranch:
     """Follow the family of periodic orbits through ``start`` by collocation.
@@ -558,10 +548,12 @@ def continue_orbits(funcs, start: OrbitStart, p=None, param_index=None, settings
     sp_mesh = np.zeros((nsp, N + 1))
     sp_test = np.zeros(nsp)
     info = np.zeros(col.N_INFO, dtype=np.int64)
-    col.continue_kernel(funcs.rhs, funcs.jac, bool(funcs.has_jac), pv, k, _f64(L), _f64(D), _f64(w), _f64(cm), mesh, U,
-                        float(start.T), _f64(sgn * start.tU), sgn * float(start.tT), sgn * float(start.tp), st.vector(),
-                        o_mesh, o_U, o_T, o_p, o_mu, o_triv, o_tp, o_iter, o_ds,
-                        sp_kind, sp_index, sp_param, sp_T, sp_mu, sp_located, sp_U, sp_mesh, sp_test, info)
+    tab = col.CollTables(_f64(L), _f64(D), _f64(w), _f64(cm))
+    guess = col.OrbitGuess(mesh, U, float(start.T), pv, int(k), _f64(sgn * start.tU), sgn * float(start.tT),
+                           sgn * float(start.tp))
+    out = col.OrbitOut(o_mesh, o_U, o_T, o_p, o_mu, o_triv, o_tp, o_iter, o_ds, sp_kind, sp_index, sp_param, sp_T,
+                       sp_mu, sp_located, sp_U, sp_mesh, sp_test, info)
+    _kernel_entry()(funcs.rhs, funcs.jac, bool(funcs.has_jac), tab, guess, st.kernel_record(n), out)
     npts = int(info[col.I_NPTS])
     status = OrbitStatus(int(info[col.I_STATUS]))
     orbits = _make_orbits(o_p, o_T, o_mesh, o_U, o_mu, o_triv, o_iter, npts, ncol)

@@ -31,127 +31,26 @@ Mesh adaptation equidistributes |x^(m+1)|^(1/(m+1)) estimated from the jumps of 
 piecewise-constant x^(m) (Russell & Christiansen, SIAM J. Numer. Anal. 15, 1978).
 
 The package is split by concept (as BifurcationKit's ``periodicorbit/`` and its ``MeshCollocationCache``):
-:mod:`.common` (codes, layouts), :mod:`.tables` (Gauss points, Lagrange bases), :mod:`.assemble` (the system
+:mod:`.common` (codes, layouts), :mod:`.records` (the NamedTuple records the kernels take), :mod:`.tables` (Gauss points, Lagrange bases), :mod:`.assemble` (the system
 and its Jacobian), :mod:`.condense` (condensation of parameters and the reduced solve), :mod:`.corrector`
 (Newton and chord Newton), :mod:`.mesh` (adaptation), :mod:`.kernel` (the continuation loop),
 :mod:`.profiles` (evaluation of stored orbits), :mod:`.entries` (entry points for benchmarks and tests).
-Every public name stays importable from ``krit_cli.numerics.orbits.collocation``."""
+The public names (and the two private helpers ``_l2dot``, ``_remesh`` that callers use) are importable from
+``krit_cli.numerics.orbits.collocation``; everything else from its concept module."""
 
 from ...core import jitcache  # noqa: F401  (tree-stamped numba cache, before any cached definition)
 from .common import (  # noqa: F401
-    CHORD_FINISH,
-    F64_3D,
-    FWD_STEP,
-    I_HOMKIND,
-    I_NADAPT,
-    I_NCHORD,
-    I_NEWTON_START,
-    I_NFACT,
-    I_NFAIL,
-    I_NJUMP,
-    I_NPTS,
-    I_NSP,
-    I_NUNLAB,
-    I_STATUS,
-    NRHS,
-    N_INFO,
-    N_SETTINGS,
-    SP_BPC,
-    SP_LPC,
-    SP_NS,
-    SP_PD,
-    ST_HOMOCLINIC,
-    ST_MAX_POINTS,
-    ST_NONFINITE,
-    ST_RANGE,
-    ST_SHRANK,
-    ST_START_FAILED,
-    ST_STEP_TOO_SMALL,
-    S_ADAPT,
-    S_AMP_MIN,
-    S_CHORD,
-    S_CHORD_TARGET,
-    S_DET_BPC,
-    S_DET_LPC,
-    S_DET_NS,
-    S_DET_PD,
-    S_DS,
-    S_DS_MAX,
-    S_DS_MIN,
-    S_FACT_COST,
-    S_FAST_IT,
-    S_FLQ_TOL,
-    S_GROWTH,
-    S_HOM_WIN,
-    S_LAG,
-    S_LOC_MAXIT,
-    S_LOC_TOL,
-    S_MAXIT,
-    S_MAXP,
-    S_PMAX,
-    S_PMIN,
-    S_PWEIGHT,
-    S_JUMP,
-    S_QUAD,
-    S_RETRY,
-    S_TMAX,
-    S_TOL,
-)
-from .tables import (  # noqa: F401
-    _collocation_matrices,
-    _collocation_matrices_cached,
-    _lagrange_into,
-    collocation_matrices,
-    lagrange_eval,
-    node_times,
-)
-from .assemble import (  # noqa: F401
-    _l2dot,
-    alloc_workspace,
-    assemble,
-    border_rows,
-    residual,
-)
-from .condense import (  # noqa: F401
-    _back_substitute,
-    _border_interior,
-    _border_sweep,
-    _eliminate,
-    _final_system,
-    _replay,
-    condense_interior,
-    condensed_solve,
-    reborder,
-    reduced_solve,
-)
-from .corrector import (  # noqa: F401
-    _apply_update,
-    _newton_equivalent,
-    _unit_tangent,
-    chord_solve,
-    correct,
-    correct_step,
-)
-from .mesh import (  # noqa: F401
-    _remesh,
-    adapted_mesh,
-    interpolate_profile,
-)
-from .kernel import (  # noqa: F401
-    _amplitude,
-    _locate,
-    _test_value,
-    continue_kernel,
-)
-from .profiles import (  # noqa: F401
-    _eval_near,
-    _eval_point,
-    branch_profiles,
-    profile_extrema,
-)
-from .entries import (  # noqa: F401
-    chord_entry,
-    reborder_entry,
-    system_entry,
-    timing_entry,
-)
+    CHORD_FINISH, F64_3D, FWD_STEP, NRHS, N_INFO,
+    I_HOMKIND, I_NADAPT, I_NCHORD, I_NEWTON_START, I_NFACT, I_NFAIL, I_NJUMP, I_NPTS, I_NSP, I_NUNLAB, I_STATUS,
+    SP_BPC, SP_LPC, SP_NS, SP_PD,
+    ST_HOMOCLINIC, ST_MAX_POINTS, ST_NONFINITE, ST_RANGE, ST_SHRANK, ST_START_FAILED, ST_STEP_TOO_SMALL,
+)  # fmt: skip
+from .records import Anchor, CollTables, CollWork, NewtonKnobs, OrbitGuess, OrbitKnobs, OrbitOut  # noqa: F401
+from .tables import collocation_matrices, lagrange_eval, node_times  # noqa: F401
+from .assemble import _l2dot, alloc_workspace, assemble, border_rows, residual  # noqa: F401
+from .condense import condense_interior, condensed_solve, reborder, reduced_solve  # noqa: F401
+from .corrector import chord_solve, correct, correct_step  # noqa: F401
+from .mesh import _remesh, adapted_mesh, interpolate_profile  # noqa: F401
+from .kernel import continue_kernel  # noqa: F401
+from .profiles import branch_profiles, profile_extrema  # noqa: F401
+from .entries import chord_entry, reborder_entry, system_entry, timing_entry  # noqa: F401

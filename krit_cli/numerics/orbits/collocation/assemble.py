@@ -7,6 +7,7 @@ from numba import njit
 
 from ...core.derivatives import FD_STEP, jacobian
 from .common import FWD_STEP, NRHS
+from .records import CollWork
 
 
 @njit(cache=True)
@@ -44,8 +45,8 @@ def alloc_workspace(N, m, n):
     ipE = np.zeros((N, ni))  # inverse pivots of the condensed interval rows
     ipW = np.zeros((N, n))  # ... and of the sweep rows
     Fk = np.zeros((N, mn))  # f(x) at the Gauss points of the last residual (see :func:`assemble`)
-    return (E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt,
-            bUo, ipE, ipW, Fk)
+    return CollWork(E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc,
+                    pivS, cnt, bUo, ipE, ipW, Fk)
 
 
 @njit(cache=True)

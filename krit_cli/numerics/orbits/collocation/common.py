@@ -1,5 +1,5 @@
-"""Shared constants of the collocation kernels: status codes, special-point kinds, the layouts of the
-settings vector and of the info vector, difference steps."""
+"""Shared constants of the collocation kernels: status codes, special-point kinds, the layout of the
+info vector, difference steps."""
 
 import math
 import numpy as np
@@ -23,17 +23,10 @@ SP_PD = 2
 SP_NS = 3
 SP_BPC = 4
 
-# --- layout of the settings vector passed to the kernel ----------------------------------
-S_DS, S_DS_MIN, S_DS_MAX, S_TOL, S_MAXIT, S_MAXP, S_PMIN, S_PMAX = 0, 1, 2, 3, 4, 5, 6, 7
-S_TMAX, S_ADAPT, S_FLQ_TOL, S_DET_LPC, S_DET_PD, S_DET_NS, S_DET_BPC = 8, 9, 10, 11, 12, 13, 14
-S_GROWTH, S_AMP_MIN, S_LOC_TOL, S_LOC_MAXIT, S_HOM_WIN, S_PWEIGHT, S_FAST_IT = 15, 16, 17, 18, 19, 20, 21
-S_CHORD, S_LAG, S_CHORD_TARGET, S_RETRY, S_FACT_COST, S_QUAD, S_JUMP = 22, 23, 24, 25, 26, 27, 28
-N_SETTINGS = 29
-
 # --- layout of the integer info vector ---------------------------------------------------
 I_NPTS, I_STATUS, I_NSP, I_NFAIL, I_NUNLAB, I_NADAPT, I_HOMKIND, I_NEWTON_START = 0, 1, 2, 3, 4, 5, 6, 7
 I_NFACT, I_NCHORD = 8, 9  # Jacobian factorizations and chord iterations over the whole run
-I_NJUMP = 10  # corrected orbits refused as jumps (farther than S_JUMP * ds from the previous one)
+I_NJUMP = 10  # corrected orbits refused as jumps (farther than max_step_ratio * ds from the previous one)
 N_INFO = 11
 
 FWD_STEP = math.sqrt(np.finfo(np.float64).eps)  # forward-difference step of df/dp in continuation steps

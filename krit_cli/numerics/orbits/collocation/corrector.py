@@ -139,9 +139,23 @@ def _apply_update(U, Tp, p, kpar, sol, solg):
     return max(du, abs(solg[0, 0]), abs(solg[0, 1]))
 
 
+@njit(cache=True, inline="always")
+def _factor(rhs, jac, has_jac, tab, mesh, ws, U, Tp, p, kpar, anc, pw, reuse_f, borders_ready, central_dp):
+    """One Newton linearisation: assemble the collocation system at (U, T = Tp[0], p) (arguments of
+    :func:`assemble`) and factor it by condensation (:func:`condensed_solve`, no back-substitution).
+    Returns (residual inf-norm, determinant sign; 0 when the residual is not finite or the matrix
+    is singular)."""
+    res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, anc.U0, anc.U0, anc.tU0, anc.p0, anc.tp0, anc.ds, pw,
+                   tab.L, tab.D, tab.w, ws, reuse_f, borders_ready, central_dp)
+    if not np.isfinite(res):
+        return res, 0
+    sgn = condensed_solve(U, ws, tab.L.shape[0], False)
+    ws.cnt[0] += 1
+    return res, sgn
+
+
 @njit(cache=True)
-def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
-            ws, tol, maxit, tU_new, tTp_new, chord=0.0):
+def correct(rhs, jac, has_jac, tab, mesh, ws, U, Tp, p, kpar, anc, nk, tU_new, tTp_new):
     """Newton on the collocation system from the guess (U, T = Tp[0], p). On success the
     unit tangent at the solution goes to (tU_new, tTp_new[0] = dT, tTp_new[1] = dp) and the
     monodromy to ws Mon. Returns (number of updates or -1 on failure, det sign, estimated
@@ -161,8 +175,12 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     accepted point is always factored itself, so the tangent, the monodromy matrix and the
     determinant sign are exactly those of plain Newton. The third value is
     :func:`_newton_equivalent`; for plain Newton, the number of updates."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
+    sol, solg, cnt = ws.sol, ws.solg, ws.cnt
+    L, D, w = tab.L, tab.D, tab.w
     m = L.shape[0]
+    Uprev = U0 = anc.U0
+    tU0, p0, tp0, ds = anc.tU0, anc.p0, anc.tp0, anc.ds
+    tol, maxit, chord, pw = nk.tol, nk.maxit, nk.chord, nk.pw
     Nm1 = U.shape[0]
     n = U.shape[1]
     last_du = np.inf
@@ -178,12 +196,7 @@ def correct(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds
     du1 = 0.0
     while True:
         if full:
-            res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
-                           ws)
-            if not np.isfinite(res):
-                return -1, 0, -1
-            sgn = condensed_solve(U, ws, m, False)
-            cnt[0] += 1
+            res, sgn = _factor(rhs, jac, has_jac, tab, mesh, ws, U, Tp, p, kpar, anc, pw, False, False, True)
             if sgn == 0:
                 return -1, 0, -1
         else:
@@ -268,8 +281,7 @@ def _refactor_cheaper(theta, est, d_fact, tgt, fact_cost):
 
 
 @njit(cache=True)
-def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
-                 ws, tol, maxit, tU_new, tTp_new, chord, lagged, target, fact_cost):
+def correct_step(rhs, jac, has_jac, tab, mesh, ws, U, Tp, p, kpar, anc, nk, lagged, tU_new, tTp_new):
     """Corrector of a continuation step: (modified) Newton on the collocation system from
     the predictor (U, T = Tp[0], p); returns like :func:`correct`.
 
@@ -286,8 +298,14 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
     the update, taken at the iterate before it, at most 1e-6 (1 + max|u|) away (AUTO does
     the same with its last Newton iteration). ``chord`` = 0: plain Newton, one
     factorization per update."""
-    E, bU, bg, br, Q, S, W, Fm, sol, solg, Mon, pivE, fE, pivW, Lb, fW, pivF, Fres, brr, vsc, bsc, pivS, cnt, bUo, ipE, ipW, Fk = ws
+    sol, solg, cnt = ws.sol, ws.solg, ws.cnt
+    L, D, w = tab.L, tab.D, tab.w
     m = L.shape[0]
+    Uprev = U0 = anc.U0
+    tU0, p0, tp0, ds = anc.tU0, anc.p0, anc.tp0, anc.ds
+    tol, maxit, chord, pw = nk.tol, nk.maxit, nk.chord, nk.pw
+    target, fact_cost = nk.target, nk.fact_cost
+    bUo = ws.bUo
     Nm1 = U.shape[0]
     n = U.shape[1]
     umax = _max_abs(U, Tp[0], p[kpar])
@@ -333,11 +351,8 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
                 if last_du > 10.0 * target * (1.0 + umax):
                     # the factorization is too far from the accepted point for its Floquet
                     # multipliers: factor here (as plain Newton always did)
-                    res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L,
-                                   D, w, ws, have_f, True, False)
-                    sgn = condensed_solve(U, ws, m, False)
-                    cnt[0] += 1
-                    if sgn == 0 or not np.isfinite(res):
+                    res, sgn = _factor(rhs, jac, has_jac, tab, mesh, ws, U, Tp, p, kpar, anc, pw, have_f, True, False)
+                    if sgn == 0:
                         return -1, 0, -1
                 _back_substitute(ws, m, n, 1)  # tangent of the factorization that gave the update
                 if not _unit_tangent(mesh, sol, solg, L, w, m, pw, tU_new, tTp_new):
@@ -347,12 +362,7 @@ def correct_step(rhs, jac, has_jac, mesh, U, Tp, p, kpar, Uprev, U0, tU0, p0, tp
         if it > 0 and not last_newton and (est <= target * (1.0 + umax) or tiny_res):
             need = True  # chord iterations converged: a Newton update finishes
         if need:
-            res = assemble(rhs, jac, has_jac, mesh, U, Tp[0], p, kpar, Uprev, U0, tU0, p0, tp0, ds, pw, L, D, w,
-                           ws, have_f, True, False)
-            if not np.isfinite(res):
-                return -1, 0, -1
-            sgn = condensed_solve(U, ws, m, False)
-            cnt[0] += 1
+            res, sgn = _factor(rhs, jac, has_jac, tab, mesh, ws, U, Tp, p, kpar, anc, pw, have_f, True, False)
             if sgn == 0:
                 return -1, 0, -1
             need = False
