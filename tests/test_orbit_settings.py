@@ -55,7 +55,12 @@ def test_bad_floquet_tol_is_an_input_error(cli):
     "issue 15 item 2, not done: LPC detection is still switched off when |mu_trivial - 1| > floquet_tol. "
     "Switching it on in the collocation kernel labelled this fold (p1 = 0.130637315205) but also a spurious "
     "LPC at the homoclinic end of the p3 = 2 family (tests/test_orbits.py) and shortened the fighter's "
-    "wing-rock families (tests/test_fig_studies.py::test_fig06_wing_rock_families), so it was reverted"))
+    "wing-rock families (tests/test_fig_studies.py::test_fig06_wing_rock_families), so it was reverted. "
+    "Measured in session 17 (NTST 50): the orbits around this fold (p1 within 2e-9 of it over 5 orbits) have "
+    "|mu_triv - 1| = 0.74 to 1.99 and p1 moves by ~1e-9 through the fold; the four spurious LPCs at the p3 = 2 "
+    "homoclinic end (T = 40 to 260) have |mu_triv - 1| = 1.0 to 1.5 and p1 wiggles by ~1e-9 with dp/ds ~ 1e-8: "
+    "neither a resolution threshold on mu_triv nor a parameter-excursion floor (100 newton_tol) separates them "
+    "(both were tried; each refused this fold too)"))
 def test_ab_p2_16_fold_of_cycles_is_labelled(cli, tmp_path):
     out = tmp_path / "ab16"
     r = cli("run", STUDIES / "ab_reaction_orbits.yaml", "--out", out, "--quiet", "--set", "parameters.p2=16",
