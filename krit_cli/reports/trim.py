@@ -16,7 +16,8 @@ from .common import ReportFiles
 from .common import manifest as manifest_frame
 from .plotting import new_figure, render
 
-DEMAND_UNITS = {"alpha": "deg", "gamma": "deg", "turn_rate": "deg/s"}
+DEMAND_UNITS = {"alpha": "deg", "gamma": "deg", "turn_rate": "deg/s", "pitch_rate": "deg/s", "load_factor": "-",
+                "roll_rate": "deg/s"}
 
 
 def _num(v) -> str:
@@ -38,7 +39,9 @@ def _demand_label(model, key: str) -> str:
         return f"speed [{model.states[model.state_index('V')].display_unit}]"
     if key == "altitude":
         return f"altitude [{model.parameters[model.param_index('altitude')].display_unit}]"
-    return f"{key} [{DEMAND_UNITS[key]}]"
+    if key in DEMAND_UNITS:
+        return f"{key} [{DEMAND_UNITS[key]}]"
+    return model.parameters[model.param_index(key)].label()  # a per-row model parameter
 
 
 def _stability(code: int) -> str:
@@ -50,7 +53,7 @@ def _reported_names(result) -> list[str]:
     model, study = result.model, result.study
     params = [q.name for q in model.parameters
               if q.name in result.unknowns or q.name in study.trim.fixed or q.name in study.parameters
-              or q.group == "control"]
+              or q.name in study.demand.parameters or q.group == "control"]
     return model.state_names + [p for p in params if p not in model.state_names]
 
 
@@ -62,8 +65,8 @@ def _label(model, name: str) -> str:
 
 def trims_table(result):
     model = result.model
-    keys = [k for k in ("speed", "alpha", "altitude", "gamma", "turn_rate")
-            if any(pt.demand[k] is not None for pt in result.points)]
+    keys = [k for k in result.points[0].demand if any(pt.demand[k] is not None for pt in result.points)] \
+        if result.points else []
     names = _reported_names(result)
     n = model.n_states
     value_labels = [_label(model, k) for k in names]

@@ -63,7 +63,7 @@ def _internal(model, values: dict) -> dict:
 
 
 def _demand_text(demand: dict) -> str:
-    return ", ".join(f"{k} = {v:g}" for k, v in demand.items() if v is not None)
+    return ", ".join(f"{k} = {v:g}" for k, v in demand.items() if v is not None and not (k == "turn_rate" and v == 0))
 
 
 @register_runner("trim")
@@ -88,6 +88,8 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
     v_unit = _unit(model, "V")
     guess = dict(guess0)
     n_rows = d.rows()
+    kind = d.manoeuvre()
+    per_row = list(d.parameters)
     t0 = time.perf_counter()
     for i in range(n_rows):
         progress("trimming", i, n_rows)
@@ -96,10 +98,16 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
             speed=None if row["speed"] is None else float(to_internal(row["speed"], v_unit)),
             alpha=None if row["alpha"] is None else row["alpha"] * deg,
             altitude=None if row["altitude"] is None else float(row["altitude"]),
-            gamma=None if row["gamma"] is None else row["gamma"] * deg,
+            gamma=None if row["gamma"] is None or kind == "roll" else row["gamma"] * deg,
             turn_rate=row["turn_rate"] * deg,
+            coordinated=d.coordinated,
+            pitch_rate=None if row["pitch_rate"] is None else row["pitch_rate"] * deg,
+            load_factor=None if row["load_factor"] is None else float(row["load_factor"]),
+            roll_rate=None if row["roll_rate"] is None else row["roll_rate"] * deg,
+            roll_axis=d.roll_axis,
         )
         fx = {k: v for k, v in fixed.items() if not (k == "altitude" and kw["altitude"] is not None)}
+        fx.update(_internal(model, {k: row[k] for k in per_row}))  # this row's model parameters
         r = trim_flight(model, free=free, fixed=fx, guess=guess, bounds=bounds, tol=t.tol, **kw)
         if not r.ok and guess != guess0:  # a chain that sticks: retry from the study's guess
             r0 = trim_flight(model, free=free, fixed=fx, guess=guess0, bounds=bounds, tol=t.tol, **kw)

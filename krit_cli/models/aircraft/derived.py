@@ -9,7 +9,9 @@ Lewis, *Aircraft Control and Simulation*, 2nd ed., sec. 2.5 and 3.6):
 * load factor from the kinematics of a steady point (d/dt of the body velocity is zero there):
   the specific force f = omega x v_B - g_B, with v_B = V (cos a cos b, sin b, sin a cos b),
   g_B = g (-sin theta, sin phi cos theta, cos phi cos theta); the normal load factor is
-  n_z = -f_z / g (1 in level flight) and the total load factor |f| / g. At a steady point this
+  n_z = -f_z / g (cos theta in level flight: the body-axis normal force per unit weight) and the
+  total load factor |f| / g (1 in level flight; 1 + V q / g at the bottom of a pull-up); NaN when
+  g = 0. At a steady point this
   equals the aerodynamic and thrust force per unit weight (checked in tests/test_trim_outputs.py);
 * thrust: the model's ``thrust`` parameter, or a tabulated aircraft's engine tables; thrust power
   T V (the thrust along body x times the speed; thrust acts along body x in every model here).
@@ -76,7 +78,7 @@ def flight_outputs(model, x, p) -> list[float]:
     om = np.array([s["p"], s["q"], s["r"]])
     gb = g * np.array([-math.sin(th), math.sin(ph) * math.cos(th), math.cos(ph) * math.cos(th)])
     f = np.cross(om, vb) - gb
-    out = [gamma, -f[2] / g, float(np.linalg.norm(f)) / g]
+    out = [gamma, -f[2] / g, float(np.linalg.norm(f)) / g] if g != 0.0 else [gamma, math.nan, math.nan]
     if _force_unit(model) is not None:
         pnames = [q.name for q in model.parameters]
         if "thrust" in pnames:

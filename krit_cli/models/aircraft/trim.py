@@ -9,7 +9,14 @@ sec. 3.6:
   b = sin(phi) sin(beta) + cos(phi) sin(alpha) cos(beta)  (rate-of-climb constraint);
 * steady rotation about the vertical at rate Omega (level turn psi_dot, or a steady spin's
   coning rate): p = -Omega sin(theta), q = Omega sin(phi) cos(theta), r = Omega cos(phi) cos(theta),
-  imposed by setting p, q, r before f is evaluated (then phi_dot = theta_dot = 0 identically).
+  imposed by setting p, q, r before f is evaluated (then phi_dot = theta_dot = 0 identically);
+* turn coordination (Stevens, Lewis & Johnson, 3rd ed., sec. 3.6, eq. 3.6-7; the body-axis lateral
+  specific force is zero): phi = atan( G cos(beta)/cos(alpha) [(a - b^2) + b tan(alpha)
+  sqrt(c (1 - b^2) + G^2 sin^2 beta)] / [a^2 - b^2 (1 + c tan^2 alpha)] ), G = Omega V / g,
+  a = 1 - G tan(alpha) sin(beta), b = sin(gamma)/cos(beta), c = 1 + G^2 cos^2 beta;
+* steady roll about the stability x-axis: p cos(alpha) + r sin(alpha) = p_s (a body-axis roll
+  fixes p itself). A steady pull-up or roll fixes p, q, r (or some of them) directly; theta' and
+  phi' are then not zero and are not equations.
 
 F is solved by scipy's trust-region reflective least squares with bounds (control limits),
 Jacobian by central differences inside numba, then polished by Gauss-Newton steps. A trim
@@ -32,7 +39,9 @@ from ...numerics.core.signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
 
 KIN_RATES = 1  # impose p, q, r from the rotation rate
 KIN_GAMMA = 2  # add the flight-path-angle equation
-# kin = [flags, i_alpha, i_beta, i_p, i_q, i_r, i_theta, i_phi]; dem = [gamma, omega]
+KIN_COORD = 4  # add the turn-coordination equation (phi from alpha, beta, gamma, V and the turn rate)
+KIN_ROLL_STAB = 8  # add the stability-axis roll-rate equation p cos(alpha) + r sin(alpha) = p_s
+# kin = [flags, i_alpha, i_beta, i_p, i_q, i_r, i_theta, i_phi, i_V]; dem = [gamma, omega, g, p_s]
 
 
 class TrimStatus(IntEnum):
@@ -81,6 +90,30 @@ def _residual(rhs, x0, p0, free_x, free_p, rows, kin, dem, z, res, x, p, f):
         a = math.cos(al) * math.cos(be)
         b = math.sin(ph) * math.sin(be) + math.cos(ph) * math.sin(al) * math.cos(be)
         res[nr] = math.sin(dem[0]) - (a * math.sin(th) - b * math.cos(th))
+        nr += 1
+    if kin[0] & KIN_COORD:
+        res[nr] = x[kin[7]] - coordinated_bank(x[kin[1]], x[kin[2]], dem[0], dem[1] * x[kin[8]] / dem[2])
+        nr += 1
+    if kin[0] & KIN_ROLL_STAB:
+        res[nr] = x[kin[3]] * math.cos(x[kin[1]]) + x[kin[5]] * math.sin(x[kin[1]]) - dem[3]
+
+
+@njit(cache=True)
+def coordinated_bank(alpha, beta, gamma, G):
+    """Bank angle [rad] of a coordinated turn (Stevens, Lewis & Johnson, 3rd ed., eq. 3.6-7).
+
+    tan(phi) = G cos(beta)/cos(alpha) [(a - b^2) + b tan(alpha) sqrt(c (1 - b^2) + G^2 sin^2 beta)]
+    / [a^2 - b^2 (1 + c tan^2 alpha)], with G = Omega V / g (turn rate Omega), a = 1 - G tan(alpha)
+    sin(beta), b = sin(gamma)/cos(beta), c = 1 + G^2 cos^2 beta. This is the condition that the
+    body-axis lateral specific force vanishes in the steady turn.
+    """
+    ta = math.tan(alpha)
+    a = 1.0 - G * ta * math.sin(beta)
+    b = math.sin(gamma) / math.cos(beta)
+    c = 1.0 + (G * math.cos(beta)) ** 2
+    num = (a - b * b) + b * ta * math.sqrt(max(0.0, c * (1.0 - b * b) + (G * math.sin(beta)) ** 2))
+    den = a * a - b * b * (1.0 + c * ta * ta)
+    return math.atan(G * math.cos(beta) / math.cos(alpha) * num / den)
 
 
 _RES_SIG = types.void(RHS_TYPE, F64_1D, F64_1D, I64_1D, I64_1D, I64_1D, I64_1D, F64_1D, F64_1D, F64_1D)
@@ -127,8 +160,8 @@ class TrimProblem:
     rows: np.ndarray  # components of f that must vanish
     lower: np.ndarray  # bounds of the unknowns (z = [x[free_x], p[free_p]])
     upper: np.ndarray
-    kin: np.ndarray = field(default_factory=lambda: np.zeros(8, dtype=np.int64))
-    dem: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    kin: np.ndarray = field(default_factory=lambda: np.zeros(9, dtype=np.int64))
+    dem: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0, 0.0]))
     names: tuple = ()  # names of the unknowns, for messages
 
     def __post_init__(self):
@@ -150,7 +183,7 @@ class TrimProblem:
 
     @property
     def n_equations(self) -> int:
-        return self.rows.size + (1 if self.kin[0] & KIN_GAMMA else 0)
+        return self.rows.size + sum(1 for f in (KIN_GAMMA, KIN_COORD, KIN_ROLL_STAB) if self.kin[0] & f)
 
     def split(self, z):
         """(x, p) for the unknowns z (with the kinematic rates imposed)."""
@@ -300,33 +333,61 @@ def _wrap_result(r: TrimResult, model, nm) -> TrimResult:
 
 
 def trim_flight(model, *, speed=None, alpha=None, altitude=None, gamma=0.0, turn_rate=0.0,
+                coordinated=False, pitch_rate=None, load_factor=None, roll_rate=None, roll_axis="stability",
                 free=None, fixed=None, guess=None, bounds=None, names=None, tol=1e-10) -> TrimResult:
     """Trim an aircraft model (duck-typed krit Model) for a demanded flight condition.
 
     Internal units throughout (rad, rad/s, the model's length unit). Demand ``speed`` (level
     flight, turns) or ``alpha`` (e.g. a steady spin with ``turn_rate`` = coning rate and
     ``gamma=None``); ``gamma`` None leaves the flight-path angle free. ``free``: names of
-    the unknown states/parameters (default: alpha or V, beta, theta and all controls, plus
-    phi when ``turn_rate`` != 0 with beta fixed at 0 instead); p, q, r always follow from
-    ``turn_rate``. ``fixed``: name -> value for other states/parameters; ``guess``: start
+    the unknown states/parameters (default: :func:`default_unknowns`); p, q, r follow from the
+    manoeuvre. ``fixed``: name -> value for other states/parameters; ``guess``: start
     values; ``bounds``: name -> (lo, hi) (controls default to ``model.extras['control_limits']``).
-    The equations are all state derivatives except theta_dot, phi_dot (identically zero
-    under the rotation constraint) plus the flight-path-angle equation.
+
+    Manoeuvres (one at a time):
+
+    * steady rotation about the vertical (``turn_rate`` Omega): p, q, r = Omega (-sin theta,
+      sin phi cos theta, cos phi cos theta); with ``coordinated`` the bank angle obeys the
+      turn-coordination equation (:func:`coordinated_bank`) and beta is an unknown;
+    * steady pull-up, wings level (``pitch_rate`` q, or ``load_factor`` n, the force normal to
+      the flight path per unit weight: q = g (n - cos gamma) / V): p = r = phi = 0; the point is
+      the instant of the pull-up at flight-path angle gamma (theta' = q is not an equation);
+    * steady roll (``roll_rate``) about the stability x-axis (p cos alpha + r sin alpha = p_s,
+      p and r unknowns) or the body x-axis (p = p_s); theta and phi keep their fixed values (they
+      only set the direction of gravity, so with g != 0 the roll is steady only instantaneously);
+      no flight-path equation (``gamma`` must be None).
+
+    The equations are all state derivatives except theta_dot, phi_dot (zero by construction in
+    a rotation about the vertical, not equations in a pull-up or roll) plus the constraints.
     """
     nm = dict(DEFAULT_NAMES, **(names or {}))
     si = model.state_index
     if (speed is None) == (alpha is None):
         raise ValueError("demand exactly one of speed or alpha")
+    pull = pitch_rate is not None or load_factor is not None
+    roll = roll_rate is not None
+    if pitch_rate is not None and load_factor is not None:
+        raise ValueError("demand pitch_rate or load_factor, not both")
+    if sum([turn_rate != 0.0 or coordinated, pull, roll]) > 1:
+        raise ValueError("demand one manoeuvre: a turn (turn_rate), a pull-up (pitch_rate or load_factor) or a roll")
+    if roll and gamma is not None:
+        raise ValueError("a steady roll has no flight-path-angle equation: give gamma=None")
+    if roll_axis not in ("stability", "body"):
+        raise ValueError(f"roll_axis must be 'stability' or 'body', not {roll_axis!r}")
+    if pull and gamma is None:
+        raise ValueError("a pull-up needs the flight-path angle gamma")
     x0 = model.state_vector()
     p0 = model.param_vector()
-    controls = [q.name for q in model.parameters if q.group == "control"]
     if free is None:
-        free = [nm["alpha"] if speed is not None else nm["V"], nm["theta"]] + controls
-        free.append(nm["phi"] if turn_rate != 0.0 else nm["beta"])
+        free = [k for k in default_unknowns(model, speed is not None, turn_rate != 0.0, coordinated, roll_axis, roll)
+                if k not in (fixed or {})]
     free = list(free)
+    allowed = {"q", "r"} | ({"p"} if roll_axis == "stability" else set()) if roll else set()
     for rate in ("p", "q", "r"):
-        if nm[rate] in free:
-            raise ValueError(f"{nm[rate]} follows from turn_rate and cannot be an unknown")
+        if nm[rate] in free and rate not in allowed:
+            raise ValueError(f"{nm[rate]} follows from the demanded manoeuvre and cannot be an unknown")
+    if pull and nm["phi"] in free:
+        raise ValueError("a pull-up is wings level: phi cannot be an unknown")
     if speed is not None:
         if nm["V"] in free:
             raise ValueError("speed is demanded: V cannot be an unknown")
@@ -344,7 +405,20 @@ def trim_flight(model, *, speed=None, alpha=None, altitude=None, gamma=0.0, turn
             x0[si(key)] = val
         else:
             p0[model.param_index(key)] = val
-    fx, fp, fnames = [], [], []
+    g = _gravity(model, p0)
+    if g is None and (coordinated or load_factor is not None):
+        raise ValueError(f"model '{model.name}' has no gravity g (parameter or tabulated description)")
+    if pull:
+        if float(x0[si(nm["phi"])]) != 0.0:
+            raise ValueError("a pull-up is wings level: phi must be 0")
+        if speed is None and load_factor is not None:
+            raise ValueError("a load-factor demand needs the speed (q = g (n - cos gamma) / V)")
+        V = float(x0[si(nm["V"])])
+        q = pitch_rate if pitch_rate is not None else g * (load_factor - math.cos(gamma)) / V
+        x0[si(nm["p"])], x0[si(nm["q"])], x0[si(nm["r"])] = 0.0, q, 0.0
+    if roll and roll_axis == "body":
+        x0[si(nm["p"])] = roll_rate
+    fx, fp = [], []
     for key in free:
         if key in model.state_names:
             fx.append(si(key))
@@ -367,8 +441,33 @@ def trim_flight(model, *, speed=None, alpha=None, altitude=None, gamma=0.0, turn
             z0[j] = wrap_angle(float(z0[j]))
     skip = {si(nm["theta"]), si(nm["phi"])}
     rows = [i for i in range(model.n_states) if i not in skip]
-    flags = KIN_RATES | (KIN_GAMMA if gamma is not None else 0)
-    kin = [flags, si(nm["alpha"]), si(nm["beta"]), si(nm["p"]), si(nm["q"]), si(nm["r"]), si(nm["theta"]),
-           si(nm["phi"])]
-    prob = TrimProblem(x0, p0, fx, fp, rows, lo, hi, kin, [gamma or 0.0, turn_rate], tuple(fnames))
+    flags = (0 if pull or roll else KIN_RATES) | (KIN_GAMMA if gamma is not None else 0)
+    flags |= (KIN_COORD if coordinated else 0) | (KIN_ROLL_STAB if roll and roll_axis == "stability" else 0)
+    kin = [flags] + [si(nm[k]) for k in ("alpha", "beta", "p", "q", "r", "theta", "phi", "V")]
+    dem = [gamma or 0.0, turn_rate, 1.0 if g is None else g, roll_rate or 0.0]
+    prob = TrimProblem(x0, p0, fx, fp, rows, lo, hi, kin, dem, tuple(fnames))
     return _wrap_result(solve_trim(model.rhs, prob, z0, tol=tol), model, nm)
+
+
+def default_unknowns(model, speed_demanded: bool, turning: bool, coordinated: bool = False,
+                     roll_axis: str = "body", rolling: bool = False) -> list[str]:
+    """The unknowns of a trim when none are given: alpha (or V when alpha is demanded), theta,
+    beta (phi instead in a turn with beta held, both in a coordinated turn; in a roll: beta, q, r
+    and p about the stability axis, no theta), the other states (actuators), and every parameter
+    of group 'control'."""
+    free = ["alpha" if speed_demanded else "V"]
+    if rolling:
+        free += ["beta"] + (["p"] if roll_axis == "stability" else []) + ["q", "r"]
+    else:
+        free += ["theta"] + (["phi", "beta"] if coordinated else ["phi"] if turning else ["beta"])
+    free += [q.name for q in model.states if q.name not in DEFAULT_NAMES]
+    free += [q.name for q in model.parameters if q.group == "control"]
+    return free
+
+
+def _gravity(model, p0) -> float | None:
+    """g [model length / s^2] from the parameter ``g`` or a tabulated description (None if neither)."""
+    if "g" in model.param_names:
+        return float(p0[model.param_index("g")])
+    tab = (getattr(model, "extras", None) or {}).get("tabulated")
+    return float(tab.description.g) if tab is not None else None
