@@ -134,6 +134,12 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
         else:
             result.failures.append(f"row {i + 1} ({_demand_text(row)}): {pt.message}")
     progress("trimming", n_rows, n_rows)
+    if kind == "roll" and any(pt.ok for pt in result.points):
+        from ..models.aircraft.trim import _gravity
+
+        if (_gravity(model, base) or 0.0) != 0.0:
+            result.warnings.append("steady roll with gravity: the trim holds only at the fixed theta and phi; "
+                                   "set parameter g to 0 for a roll that stays steady")
     if (model.extras or {}).get("table_ranges"):
         from ..models.aircraft.table_ranges import out_of_range, range_warnings
 
