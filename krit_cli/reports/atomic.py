@@ -72,9 +72,22 @@ def _fsync_dir(path: Path) -> None:
         os.close(fd)
 
 
+_STAGES: set[str] = set()  # staging folders of this process that staged_directory will fsync and swap in
+
+
 def write_bytes_atomic(path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same directory."""
+    """Write ``data`` to ``path`` through a temporary file in the same directory.
+
+    Inside an open :func:`staged_directory` the file is written directly: nobody sees the stage
+    until it is swapped in, and the stage fsyncs every file and itself before the swap, so a
+    temporary name and two fsyncs per file would only repeat that (8 of 14 fsyncs of a run).
+    """
     path = Path(path)
+    if str(path.parent) in _STAGES:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        return
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         os.fchmod(fd, 0o666 & ~current_umask())
@@ -310,7 +323,11 @@ def staged_directory(out_dir):
     stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=parent))
     try:
         os.chmod(stage, 0o777 & ~current_umask())
-        yield stage
+        _STAGES.add(str(stage))
+        try:
+            yield stage
+        finally:
+            _STAGES.discard(str(stage))
         for f in stage.iterdir():
             if f.is_file():
                 with open(f, "rb") as fh:

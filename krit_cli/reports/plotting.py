@@ -36,11 +36,15 @@ def new_figure(width: float, height: float, dpi: int):
 
 
 def render(fig, formats, dpi: int) -> dict[str, bytes]:
-    """The figure encoded in each of ``formats`` (png, pdf, svg): format -> bytes."""
+    """The figure encoded in each of ``formats`` (png, pdf, svg): format -> bytes.
+
+    PNG at zlib level 3 instead of PIL's 6: the same pixels, about 12 % larger files, half the
+    encoding time (a tenth of a small study's run in a batch)."""
     out = {}
     for fmt in formats:
         buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=dpi)
+        extra = {"pil_kwargs": {"compress_level": 3}} if fmt == "png" else {}
+        fig.savefig(buf, format=fmt, dpi=dpi, **extra)
         out[fmt] = buf.getvalue()
     return out
 
