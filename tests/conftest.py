@@ -69,3 +69,25 @@ def write_study(tmp_path):
         return path
 
     return write
+
+
+#: words that name what the user should change; every warning line carries one (issue 15 item 14)
+WARNING_ACTIONS = ("raise", "lower", "set", "widen", "narrow", "check", "give", "use", "move", "end", "keep",
+                   "refine", "accept")
+
+
+def warning_problems(text: str) -> list[str]:
+    """Why the printed warnings in ``text`` (stderr) break the rule: one line each, at most 120
+    characters after ``warning: ``, naming an action (one of WARNING_ACTIONS as a word)."""
+    import re
+
+    bad = []
+    for line in text.splitlines():
+        if not line.startswith("warning: "):
+            continue
+        w = line[len("warning: "):]
+        if len(w) > 120:
+            bad.append(f"longer than 120 characters: {w}")
+        if not any(re.search(rf"\b{a}\b", w.lower()) for a in WARNING_ACTIONS):
+            bad.append(f"names no action: {w}")
+    return bad

@@ -114,7 +114,8 @@ def test_study_amplitude_auto_runs_from_the_correct_side():
     for amp in ("1e-3", "auto"):
         ld = load_study("studies/brusselator_orbits.yaml", [f"orbits.amplitude={amp}"])
         res = run(ld)
-        assert not res.failures and not any("normal-form" in w for w in res.warnings)
+        assert not res.failures and not any("start amplitude" in w for w in res.warnings)
+        assert not any("normal-form" in d for e in res.warnings_detail for d in e["detail"])
         (fam,) = res.orbit_families
         b = fam.branch
         assert b.status == O.OrbitStatus.RANGE, b.message

@@ -22,7 +22,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, fsolve
 
-from conftest import STUDIES, needs_continuation
+from conftest import STUDIES, needs_continuation, warning_problems
 
 pytestmark = needs_continuation
 
@@ -162,7 +162,10 @@ def test_ab_reaction_family_ends_homoclinic(cli, tmp_path):
     fam = man["orbits"]["families"][0]
     assert fam["family"] == "H1" and fam["status"] == "HOMOCLINIC" and fam["ok"]
     assert fam["message"].startswith("homoclinic approach")
-    assert any("HOMOCLINIC" in w for w in man["warnings"])  # unreliable multipliers near the end are reported
+    # unreliable multipliers near the end are reported: a short line, the solver's text in warnings_detail
+    assert any("H1" in w and "uncertain" in w for w in man["warnings"])
+    assert any("HOMOCLINIC" in d for e in man["warnings_detail"] for d in e["detail"])
+    assert not warning_problems("\n".join(f"warning: {w}" for w in man["warnings"]))
     rows = _rows(out / "orbits.csv")
     p1 = _col(rows, "p1")
     T = _col(rows, "period [time]")

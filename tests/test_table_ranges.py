@@ -9,12 +9,13 @@ Lewis' ADC routine at sea level (1116.4 ft/s; Mach = V / a).
 from __future__ import annotations
 
 import csv
+import json
 import math
 
 import numpy as np
 import pytest
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, warning_problems
 
 DEG = math.pi / 180
 DATA = EXAMPLES / "f16" / "data" / "f16-stevens-lewis"
@@ -74,3 +75,7 @@ def test_branches_csv_marks_extrapolated_points(cli, tmp_path):
     outside = (alpha < -10 - 1e-9) | (alpha > 45 + 1e-9)
     assert outside.any() and np.array_equal(has_cx, outside)
     assert "alpha reaches" in r.stderr and "CX" in r.stderr
+    man = json.loads((out / "manifest.json").read_text())
+    # each warning one short line naming an action; the long text in the manifest
+    assert not warning_problems("\n".join(f"warning: {w}" for w in man["warnings"]))
+    assert any("CX" in d and "column 'extrapolated'" in d for e in man["warnings_detail"] for d in e["detail"])

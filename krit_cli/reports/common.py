@@ -53,6 +53,7 @@ def manifest(result, model, p, meta: dict, files: list[str], **sections) -> dict
         "ok": result.ok,
         "failures": list(result.failures),
         "warnings": list(result.warnings),
+        "warnings_detail": list(getattr(result, "warnings_detail", [])),
         **sections,
         "timings_s": {**meta.get("timings", {}), **{k: round(v, 6) for k, v in result.timings.items()}},
         "versions": package_versions(),

@@ -18,15 +18,53 @@ Progress = Callable[[str, int, int], None]
 @dataclass(kw_only=True)
 class StudyResult:
     """What every runner's result carries besides its own data: ``failures`` (numerical
-    failures: the CLI exits 1 after writing the report), ``warnings`` and ``timings`` [s]."""
+    failures: the CLI exits 1 after writing the report), ``warnings`` (short lines a user acts
+    on, see :func:`warn`), ``warnings_detail`` (their internal numbers, for the manifest) and
+    ``timings`` [s]."""
 
     warnings: list[str] = field(default_factory=list)
     failures: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
+    warnings_detail: list[dict] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
         return not self.failures
+
+WARNING_MAX = 120  # characters of a printed warning
+
+
+def warn(result, short: str, detail=None) -> None:
+    """Add a warning a user can act on: ``short`` is one line of at most :data:`WARNING_MAX`
+    characters with the cause in plain words and what to change; ``detail`` (a string or a list
+    of them: internal numbers, tolerances, solver jargon) goes to the manifest's
+    ``warnings_detail`` next to the short text."""
+    result.warnings.append(short)
+    if detail:
+        result.warnings_detail.append({"warning": short, "detail": [detail] if isinstance(detail, str) else list(detail)})
+
+
+def warn_table_ranges(result, model, hits) -> None:
+    """One short warning per table variable that leaves its breakpoints (``hits`` as for
+    :func:`krit_cli.models.aircraft.table_ranges.range_warnings`, whose lines are the detail)."""
+    from ..models.aircraft.table_ranges import range_warnings
+
+    groups: dict = {}
+    for _, found in hits:
+        for h in found:
+            g = groups.setdefault((h.axis, h.lo, h.hi), {"tables": {}, "min": h.value, "max": h.value})
+            g["tables"][h.table] = None
+            g["min"], g["max"] = min(g["min"], h.value), max(g["max"], h.value)
+    details = range_warnings(model, hits)
+    for ((axis, lo, hi), g), detail in zip(groups.items(), details):
+        name, _, unit = axis.partition("[")
+        u = f" {unit.rstrip(']')}" if unit else ""
+        tables = list(g["tables"])
+        tnames = tables[0] + (f" and {len(tables) - 1} more" if len(tables) > 1 else "")
+        seen, valid = f"{g['min']:.4g}..{g['max']:.4g}{u}", f"{lo:.4g}..{hi:.4g}{u}"
+        warn(result, f"{name} reaches {seen}, outside {valid} of table {tnames}: extrapolated; keep {name} in range",
+             detail)
+
 
 def nonfinite_note(model, x, p) -> str:
     """`` (NONFINITE: ...)`` when rhs or the Jacobian is NaN/inf at (x, p), else ``""``.

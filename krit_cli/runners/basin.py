@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_interface, to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn
 
 
 @dataclass
@@ -194,7 +194,7 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
         atts, bm = _refined_map(model, p, plane, u_rng, v_rng, s, study, disc.attractors, ig, ds, r_max, disc,
                                 progress)
         result.discovery = disc
-        result.warnings += [f"discovery: {msg}" for msg in disc.notes]
+        _discovery_warnings(result, disc.notes)
     elif study.discover:
         d = study.discovery
         seeds = [center.copy()]
@@ -210,7 +210,7 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
                                             tile_hook=_tile_hook(loaded, model), progress=progress,
                                             discovery=_cached_discovery(loaded))
         result.discovery = disc
-        result.warnings += [f"discovery: {msg}" for msg in disc.notes]
+        _discovery_warnings(result, disc.notes)
         for k, a in enumerate(disc.aperiodic):
             a.name = a.name or f"A{k + 1}"
             result.failures.append(f"{a.name}: a {a.type} attractor (largest Lyapunov exponent {a.lyapunov:.4g} 1/s, "
@@ -282,8 +282,22 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
     if c.get(B.FAILED, 0):
         result.failures.append(f"{c[B.FAILED]} of {bm.n_nodes} nodes failed to integrate (label -3)")
     if c.get(B.DIVERGED, 0):
-        result.warnings.append(f"{c[B.DIVERGED]} of {bm.n_nodes} nodes diverged: |state| > bound = "
-                               f"{study.integration.bound:g} (label -2)")
+        warn(result, f"{c[B.DIVERGED]} of {bm.n_nodes} nodes left the state bound (label -2); raise "
+             "integration.bound if they are not real divergence", f"|state| > bound = {study.integration.bound:g}")
     for a in atts:
-        result.warnings += [f"{a.name}: {note}" for note in a.notes]
+        if a.notes:
+            warn(result, f"{a.name}: its neighbourhood needed adjusting; if nodes stay unresolved, raise "
+                 "integration.t_max", [f"{a.name}: {note}" for note in a.notes])
     return result
+
+
+def _discovery_warnings(result, notes: list[str]) -> None:
+    """Attractor discovery: a budget that ran out is a warning; the per-candidate notes go to the manifest."""
+    if not notes:
+        return
+    budget = [n for n in notes if "max_candidates" in n]
+    if budget:
+        warn(result, "attractor discovery stopped at its candidate budget; raise discovery.max_candidates",
+             [f"discovery: {n}" for n in notes])
+    else:
+        result.warnings_detail.append({"warning": "(attractor discovery notes)", "detail": [f"discovery: {n}" for n in notes]})

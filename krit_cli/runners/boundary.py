@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_interface, to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn
 
 #: end codes of a half curve
 END_PLANE, END_CLOSED, END_CODIM2, END_EARLY = "left_plane", "closed", "codim2", "stopped_early"
@@ -447,14 +447,14 @@ def run(loaded, progress: Progress = no_progress) -> BoundaryResult:
                 if h.end == END_EARLY:
                     result.failures.append(f"curve {bc.id} ({v.name}), direction {h.direction:+d}: {h.reason}")
                 if h.curve.newton_failures:
-                    result.warnings.append(f"curve {bc.id} ({v.name}), direction {h.direction:+d}: "
-                                           f"{h.curve.newton_failures} corrector failures recovered by step halving")
+                    warn(result, f"curve {bc.id}: {h.curve.newton_failures} step(s) had to be shortened; lower ds_max "
+                         "if the curve looks jagged", f"curve {bc.id} ({v.name}), direction {h.direction:+d}: "
+                         f"{h.curve.newton_failures} corrector failures recovered by step halving")
                 for s in h.curve.special:
                     if not s.located:
-                        result.warnings.append(f"curve {bc.id} ({v.name}): {s.kind.name} near "
-                                               f"({_fv(model, study.plane.x.parameter, s.pa):.6g}, "
-                                               f"{_fv(model, study.plane.y.parameter, s.pb):.6g}) detected but "
-                                               "not located to tolerance")
+                        warn(result, f"curve {bc.id}: {s.kind.name} near ({_fv(model, study.plane.x.parameter, s.pa):.6g}"
+                             f", {_fv(model, study.plane.y.parameter, s.pb):.6g}) is approximate; lower ds",
+                             f"curve {bc.id} ({v.name}): {s.kind.name} detected but not located to tolerance")
     progress("curves", total, total)
     result.timings["curves"] = time.perf_counter() - t0
     return result

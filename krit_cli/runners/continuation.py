@@ -17,7 +17,7 @@ import numpy as np
 
 from ..models.base import interface_unit, to_interface, to_internal
 from ..numerics.core.results import Branch, ContinuationSettings, SpecialPoint
-from . import Progress, StudyResult, no_progress, nonfinite_note, register_runner
+from . import Progress, StudyResult, no_progress, nonfinite_note, register_runner, warn, warn_table_ranges
 
 
 @dataclass
@@ -118,7 +118,9 @@ def _search_starts(study, model, p, result: ContinuationResult) -> list[StartInf
         cells = np.full(model.n_states, s.cells, dtype=np.int64)
     sr = search_equilibria(model.funcs, p, lower, upper, cells, newton_tol=s.newton_tol, deflation=s.deflation)
     result.search = sr
-    result.warnings.extend(f"search: {m}" for m in sr.messages)
+    if sr.messages:
+        warn(result, "start search: some starts did not converge; use more search cells or a start state near "
+             "the branch", [f"search: {m}" for m in sr.messages])
     sols = np.asarray(sr.solutions).reshape(-1, model.n_states)
     res = np.asarray(sr.residuals)
     return [StartInfo(f"search #{i + 1}", sols[i].copy(), True, float(res[i])) for i in range(len(sols))]
@@ -224,13 +226,14 @@ def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
         if not b.status.ok:
             result.failures.append(_failure_text(b, model, study))
         if b.newton_failures:
-            result.warnings.append(f"branch {b.id}: {b.newton_failures} corrector failures recovered by step halving")
+            warn(result, f"branch {b.id}: {b.newton_failures} step(s) had to be shortened; lower continuation.ds_max "
+                 "if the branch looks jagged", f"branch {b.id}: {b.newton_failures} corrector failures recovered "
+                 "by step halving")
         for sp in b.special:
             if not sp.located:
-                result.warnings.append(
-                    f"branch {b.id}: {sp.kind.name} near {c.parameter} = {to_interface(sp.param, q.unit):.6g} "
-                    "was detected but not located to tolerance"
-                )
+                warn(result, f"branch {b.id}: {sp.kind.name} near {c.parameter} = {to_interface(sp.param, q.unit):.6g}"
+                     " is approximate; lower continuation.ds to locate it", f"branch {b.id}: {sp.kind.name} "
+                     f"detected but not located to newton_tol (residual {sp.residual:.3g})")
     if c.report_at:
         add_user_points(result, c)
     if (model.extras or {}).get("table_ranges"):
@@ -272,8 +275,9 @@ def add_user_points(result: ContinuationResult, c) -> None:
             b.special.append(SpecialPoint(SpecialKind.UZ, b.id, u.index, u.x, u.value, u.residual, 0.0, u.located,
                                           eig))
             if not u.located:
-                result.warnings.append(f"branch {b.id}: user point {c.parameter} = "
-                                       f"{to_interface(u.value, unit):.6g} was not located to tolerance")
+                warn(result, f"branch {b.id}: user point {c.parameter} = {to_interface(u.value, unit):.6g} is "
+                     "approximate; lower continuation.ds", f"branch {b.id}: user point not located to newton_tol "
+                     f"(residual {u.residual:.3g})")
             if c.stop_at_report:
                 row = np.append(u.x, u.value)
                 b.points = np.vstack([b.points, row])
@@ -286,7 +290,7 @@ def add_user_points(result: ContinuationResult, c) -> None:
 def mark_extrapolation(result: ContinuationResult) -> None:
     """``b.extrapolated[i]``: the tables of a tabulated aircraft used outside their breakpoints at
     point i of branch b (models/aircraft/table_ranges.py); one warning per table and axis."""
-    from ..models.aircraft.table_ranges import out_of_range, range_warnings
+    from ..models.aircraft.table_ranges import out_of_range
 
     model, k = result.model, result.param_index
     n = model.n_states
@@ -305,7 +309,7 @@ def mark_extrapolation(result: ContinuationResult) -> None:
             found_any += found
         if found_any:
             hits.append((f"branch {b.id} (from point {first})", found_any))
-    result.warnings += range_warnings(model, hits)
+    warn_table_ranges(result, model, hits)
 
 
 def _truncate_branch(b, m: int) -> None:
@@ -342,9 +346,9 @@ def add_limit_points(result: ContinuationResult) -> None:
             b.special.append(SpecialPoint(SpecialKind.LIM, b.id, c.index, x, float(c.u[-1]), c.residual, 0.0,
                                           c.located, eig.astype(complex), extra={"limit": lim.name}))
             if not c.located:
-                result.warnings.append(
-                    f"branch {b.id}: {lim.name} reaches its limit near {pq.name} = "
-                    f"{to_interface(float(c.u[-1]), pq.unit):.6g} (not located to tolerance: residual {c.residual:.2g})")
+                warn(result, f"branch {b.id}: {lim.name} reaches its limit near {pq.name} = "
+                     f"{to_interface(float(c.u[-1]), pq.unit):.6g} (approximate); lower continuation.ds",
+                     f"branch {b.id}: LIM of {lim.name} not located to tolerance: residual {c.residual:.2g}")
         b.special.sort(key=lambda s: (s.index, s.param))
 
 
@@ -422,15 +426,15 @@ def _cross_check(fam: OrbitFamily, funcs, count: int, rtol: float, floquet_tol: 
             s = shoot_orbit(funcs, o.x[0], o.period, pv, n_segments=32, steps_per_period=32000)
         except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
             fam.checks.append((i, float("nan"), str(exc)))
-            result.warnings.append(f"orbit family {fam.name}: shooting cross-check of orbit {i} failed: {exc}")
+            warn(result, f"orbit family {fam.name}: orbit {i} could not be checked by shooting; raise orbits.ntst "
+                 "to trust it", f"orbit family {fam.name}: shooting cross-check of orbit {i} failed: {exc}")
             continue
         diff = abs(s.period - o.period)
         fam.checks.append((i, float(s.period), ""))
         if diff > rtol * o.period:
-            result.warnings.append(
-                f"orbit family {fam.name}: orbit {i}: collocation period {o.period:.10g} and shooting period "
-                f"{s.period:.10g} differ by {diff:.3g} (> cross_check_rtol {rtol:g} relative)"
-            )
+            warn(result, f"orbit family {fam.name}: orbit {i}'s period is not confirmed by shooting; raise "
+                 "orbits.ntst", f"orbit family {fam.name}: orbit {i}: collocation period {o.period:.10g} and "
+                 f"shooting period {s.period:.10g} differ by {diff:.3g} (> cross_check_rtol {rtol:g} relative)")
 
 
 def run_orbits(study, model, result: ContinuationResult, progress: Progress = no_progress) -> None:
@@ -459,7 +463,7 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
             )
         selected = [lab for lab in o.from_hopf if lab in hopf]
     if not hopf and o.from_hopf == "all":
-        result.warnings.append("orbits: no Hopf point on the equilibrium branches, no orbit family computed")
+        warn(result, "no Hopf point on the branches, so no orbit family was computed; widen continuation.range")
     t0 = time.perf_counter()
     total = len(selected)
     for j, label in enumerate(selected):
@@ -469,7 +473,8 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
             start = orbit_from_special_point(model.funcs, sp, result.p, k, amplitude=o.amplitude, ntst=o.ntst,
                                              ncol=o.ncol)
             if "not used" in start.note:
-                result.warnings.append(f"orbit family {label}: {start.note}")
+                warn(result, f"orbit family {label}: the automatic start amplitude was not used; set "
+                     "orbits.amplitude", f"orbit family {label}: {start.note}")
         except ValueError as exc:
             result.failures.append(f"orbit family {label}: no start at the Hopf point: {exc}")
             continue
@@ -506,13 +511,13 @@ def run_orbits(study, model, result: ContinuationResult, progress: Progress = no
         if not b.status.ok:
             result.failures.append(text)
         elif "unreliable" in b.message or "not labelled" in b.message:
-            result.warnings.append(text)
+            warn(result, f"orbit family {fam.name}: stability near its end is uncertain; raise orbits.ntst or "
+                 "lower orbits.ds_max", text)
         for s in b.special:
             if not s.located:
-                result.warnings.append(
-                    f"orbit family {fam.name}: {s.kind.name} near {pname} = "
-                    f"{to_interface(s.param, model.parameters[k].unit):.6g} was detected but not located to tolerance"
-                )
+                warn(result, f"orbit family {fam.name}: {s.kind.name} near {pname} = "
+                     f"{to_interface(s.param, model.parameters[k].unit):.6g} is approximate; lower orbits.ds_max",
+                     f"orbit family {fam.name}: {s.kind.name} detected but not located to orbits.locate_tol")
         if o.cross_check == "shooting":
             _cross_check(fam, model.funcs, o.cross_check_orbits, o.cross_check_rtol, settings.floquet_tol, result)
     if o.cross_check == "shooting":

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn
 
 
 @dataclass
@@ -148,8 +148,9 @@ def run(loaded, progress: Progress = no_progress) -> InterconnectionResult:
             pt = _point(model, funcs, np.asarray(sp.x), pp, layout, k)
             pt.label = "LP"
             result.specials.append(pt)
-            result.warnings.append(f"fold (LP) at {cont} = {np.degrees(sp.param) if unit.startswith('rad') else sp.param:.6g}: "
-                                   "the demand cannot be held beyond on this branch")
+            at = np.degrees(sp.param) if unit.startswith('rad') else sp.param
+            warn(result, f"the demand cannot be held past {cont} = {at:.6g} (a fold of the branch); end the demand "
+                 "range there")
     result.specials.extend(_lim_points(model, funcs, pts, pe, layout, k, study, c.newton_tol))
     result.specials.extend(_stability_changes(result.points))
     result.specials.sort(key=lambda s: s.demand)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_interface, to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn
 
 
 @dataclass
@@ -145,9 +145,7 @@ def run(loaded, progress: Progress = no_progress) -> RecoveryResult:
     path = descend(model.funcs, wfun, x0, p0, idx, st, progress=progress)
     result.timings["descent"] = time.perf_counter() - t0
     result.path = path
-    result.warnings.extend(path.warnings[:20])
-    if len(path.warnings) > 20:
-        result.warnings.append(f"... {len(path.warnings) - 20} more warnings (see manifest)")
+    _path_warnings(result, path.warnings)
     if not path.ok:
         result.failures.append(f"recovery path: {path.end}: {path.message}")
     if study.check_path.enabled and len(path.points) > 1:
@@ -160,3 +158,23 @@ def run(loaded, progress: Progress = no_progress) -> RecoveryResult:
             result.failures.append(f"quasi-static check: {result.check.message}")
         progress("quasi-static check", 1, 1)
     return result
+
+
+def _path_warnings(result, notes: list[str]) -> None:
+    """One short line per kind of event on the recovery path; the notes themselves to the manifest."""
+    def steps(sel):
+        nums = [n.split(":", 1)[0].replace("steps ", "").replace("step ", "") for n in sel]
+        return ", ".join(nums[:3]) + (f" and {len(nums) - 3} more" if len(nums) > 3 else "")
+
+    crossed = [n for n in notes if "oscillatory instability crossed" in n]
+    jumps = [n for n in notes if "dynamic jump" in n]
+    other = [n for n in notes if n not in crossed and n not in jumps]
+    if crossed:
+        warn(result, f"recovery path crosses weakly unstable (oscillating) states at steps {steps(crossed)}; lower "
+             "oscillatory_growth to avoid them", crossed)
+    if jumps:
+        warn(result, f"recovery path jumps (controls frozen) where the state became unstable at steps {steps(jumps)}"
+             "; check the time history", jumps)
+    if other:
+        warn(result, f"recovery path: stability was lost before a fold at steps {steps(other)}; lower the control "
+             "rate", other)

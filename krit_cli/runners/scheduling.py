@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_interface, to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn
 
 
 @dataclass
@@ -124,8 +124,8 @@ def _region_from_basin(result, study, model, p_in, xe, ig, progress):
     pt = a.x if a.kind == "equilibrium" else a.point
     seed = (int(np.argmin(np.abs(bm.v - pt[j]))), int(np.argmin(np.abs(bm.u - pt[i])))) if b.connected else None
     if seed is not None and bm.labels[seed] != k:
-        result.warnings.append(f"region.basin: the node nearest '{b.attractor}' is not in its domain; all its "
-                               "nodes are used")
+        warn(result, f"region.basin: '{b.attractor}' lies outside its own mapped domain, so all its nodes are used;"
+             " refine the map")
         seed = None
     rings = R.trace_domain(bm.labels, bm.u, bm.v, k, seed=seed)
     result.traced_rings = rings
@@ -134,12 +134,14 @@ def _region_from_basin(result, study, model, p_in, xe, ig, progress):
         return []
     unres = int(np.sum(bm.labels < 0))
     if unres:
-        result.warnings.append(f"region.basin: {unres} map nodes unresolved/diverged/failed (not in S)")
+        warn(result, f"region.basin: {unres} map node(s) reached no attractor and are left out of S; raise "
+             "integration.t_max", f"region.basin: {unres} map nodes unresolved/diverged/failed (not in S)")
     if b.simplify > 0:
         du, dv = bm.u[1] - bm.u[0], bm.v[1] - bm.v[0]
         rings, kept = R.simplify_region(rings, b.simplify * du, b.simplify * dv)
         if kept:
-            result.warnings.append(f"region.basin: {kept} ring(s) kept unsimplified (simplifying made them cross)")
+            warn(result, f"region.basin: {kept} boundary ring(s) kept unsimplified (simplifying made them cross); "
+                 "lower region.basin.simplify")
     return rings
 
 
@@ -215,8 +217,9 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
         return result
     frac = _ellipsoid_in_region(eq, rings, i, j, h)
     if frac < 1.0:
-        result.warnings.append(f"Lyapunov ellipsoid level reduced to {frac:.3g} of its value so that its projection "
-                               "lies in S")
+        warn(result, "the stability ellipsoid of the inside law was shrunk to fit in S; widen S or accept the "
+             "smaller margin", f"Lyapunov ellipsoid level reduced to {frac:.3g} of its value so that its projection "
+             "lies in S")
         eq.level *= frac
     conv = it.EllipsoidStop(eq.x[None, :], eq.P[None, :, :], np.array([eq.level]))
     # ---- the outside law's attractor and the margin
@@ -229,7 +232,8 @@ def run(loaded, progress: Progress = no_progress) -> SchedulingResult:
             result.failures.append(f"outside_attractor: {msg}")
         else:
             if not orb.stable:
-                result.warnings.append(f"outside_attractor: {msg}")
+                warn(result, "outside_attractor is not stable; check outside_attractor.orbit and period",
+                     f"outside_attractor: {msg}")
             result.outside = orb
             result.margin = _margin(model, rings, orb, i, j)
             if result.margin["abs"] <= 0:

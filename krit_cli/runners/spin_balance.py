@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn
 
 
 @dataclass
@@ -103,7 +103,8 @@ def run(loaded, progress: Progress = no_progress) -> SpinBalanceResult:
         X = br.points[:, :-1]
         result.curves.append(BalanceCurve(kind, i, d, X[:, ia].copy(), coning_rate(model, X, b), br.points, br.status.name))
         if not br.status.ok:
-            result.warnings.append(f"seed {i + 1}, {kind} curve, direction {d:+d}: {br.status.name} {br.message}")
+            warn(result, f"seed {i + 1}: the {kind} curve ({d:+d}) stopped early; raise balance max_points or move "
+                 "the seed", f"seed {i + 1}, {kind} curve, direction {d:+d}: {br.status.name} {br.message}")
         for x in nominal_crossings(model.funcs, br.points, p, k):
             if abs(coning_rate(model, x, b)) < bs.min_coning or abs(x[ib]) > np.radians(bs.max_beta):
                 continue

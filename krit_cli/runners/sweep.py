@@ -31,7 +31,7 @@ from numba import njit, types
 from ..models.base import ModelOutputs, Quantity, model_outputs, to_interface, to_internal  # noqa: F401
 from ..numerics.core.derivatives import FD_STEP
 from ..numerics.core.signatures import F64_1D, F64_2D, I64_1D, RHS_TYPE
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn
 
 INPUT, PARAMETER = 0, 1
 
@@ -230,7 +230,8 @@ def run(loaded, progress: Progress = no_progress) -> SweepResult:
         if bad == len(grid):
             result.failures.append(f"column {c.name}: not finite at any grid point")
         elif bad:
-            result.warnings.append(f"column {c.name}: not finite at {bad} of {len(grid)} grid points")
+            warn(result, f"column {c.name} is not finite at {bad} of {len(grid)} grid points; check its expression "
+                 "or narrow the grid")
     sh = study.plot.shade
     if sh is not None:
         col = result.column(sh.column)

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn, warn_table_ranges
 
 
 @dataclass
@@ -138,17 +138,17 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
         from ..models.aircraft.trim import _gravity
 
         if (_gravity(model, base) or 0.0) != 0.0:
-            result.warnings.append("steady roll with gravity: the trim holds only at the fixed theta and phi; "
-                                   "set parameter g to 0 for a roll that stays steady")
+            warn(result, "steady roll with gravity: the trim holds only at the fixed theta and phi; set parameter g "
+                 "to 0 for a lasting roll")
     if (model.extras or {}).get("table_ranges"):
-        from ..models.aircraft.table_ranges import out_of_range, range_warnings
+        from ..models.aircraft.table_ranges import out_of_range
 
         hits = []
         for i, pt in enumerate(result.points):
             found = out_of_range(model, pt.x, pt.p) if np.all(np.isfinite(pt.x)) else []
             pt.extrapolated = sorted({h.table for h in found})
             hits.append((f"row {i + 1}", found))
-        result.warnings += range_warnings(model, hits)
+        warn_table_ranges(result, model, hits)
     result.timings["trim"] = time.perf_counter() - t0
     return result
 
