@@ -47,15 +47,24 @@ def run_study(tmp_path_factory):
     done = {}
     root = tmp_path_factory.mktemp("figs")
 
+    from krit_cli.reports import plotting
+
     def run(name):
         if name not in done:
             out = root / name
-            r = CliRunner().invoke(app, ["run", str(STUDIES / f"{name}.yaml"), "--out", str(out)])
+            real, figs = plotting.render, []  # keep the figures, for label checks (test_figure_labels.py)
+            plotting.render = lambda fig, formats, dpi: (figs.append(fig), real(fig, formats, dpi))[1]
+            try:
+                r = CliRunner().invoke(app, ["run", str(STUDIES / f"{name}.yaml"), "--out", str(out)])
+            finally:
+                plotting.render = real
+            run.figures[name] = figs
             if r.exception is not None and not isinstance(r.exception, SystemExit):
                 raise r.exception
             done[name] = (out, r)
         return done[name]
 
+    run.figures = {}
     return run
 
 
@@ -134,6 +143,16 @@ def _stability_class(eigs, tol=1e-9):
     aper = bool(np.any(np.abs(unstable.imag) <= tol))
     return {(False, False): "stable", (True, False): "oscillatory", (False, True): "aperiodic",
             (True, True): "mixed"}[(osc, aper)]
+
+
+@needs_continuation
+def test_fig05_labels_do_not_overprint(run_study):
+    """The special-point labels of figure 5 (boxes from matplotlib's renderer) do not intersect."""
+    from test_figure_labels import label_overlaps
+
+    run_study("fig05_equilibria")
+    figs = run_study.figures["fig05_equilibria"]
+    assert figs and all(label_overlaps(f) == [] for f in figs), [label_overlaps(f) for f in figs]
 
 
 @needs_continuation

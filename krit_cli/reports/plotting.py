@@ -128,7 +128,54 @@ def _orbit_curves(ax, families, panel, used):
 
 def draw_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, formats, xlim=None,
                  orbits=None) -> dict[str, bytes]:
-    """Render the figure; returns {format: bytes}.
+    """Render the figure of :func:`build_diagram`; returns {format: bytes}."""
+    fig = build_diagram(panels, specials, failures, notes, title=title, xlabel=xlabel, dpi=dpi, xlim=xlim,
+                        orbits=orbits)
+    return render(fig, formats, dpi)
+
+
+#: offsets [points] and alignment tried in turn for a special-point label until it overprints no other
+LABEL_SLOTS = [(4, 4, "left"), (-4, 4, "right"), (4, -12, "left"), (-4, -12, "right"), (4, 14, "left"),
+               (-4, 14, "right"), (4, -22, "left"), (-4, -22, "right"), (4, 24, "left"), (-4, 24, "right"),
+               (4, -32, "left"), (-4, -32, "right"), (4, 34, "left"), (-4, 34, "right")]
+
+
+def merged_labels(groups, rel: float = 0.005, spans=(1.0, 1.0)):
+    """Join the groups of :func:`merge_coincident` that sit on the same spot although of different
+    kinds (a branch point that is also a fold): [(text, [kinds], x, y)] with the labels of one kind
+    joined by "," and of different kinds by " = " (e.g. "P2 = LP3")."""
+    out = []
+    for labels, kind, sx, sy in groups:
+        for g in out:
+            if abs(g[2] - sx) <= rel * spans[0] and abs(g[3] - sy) <= rel * spans[1]:
+                g[0].append(",".join(labels))
+                g[1].append(kind)
+                break
+        else:
+            out.append(([",".join(labels)], [kind], sx, sy))
+    return [(" = ".join(t), kinds, x, y) for t, kinds, x, y in out]
+
+
+def spread_labels(fig, labels, obstacles=()) -> None:
+    """Move each special-point label (matplotlib Annotations, in order) to the first slot of
+    :data:`LABEL_SLOTS` where its box, measured by the figure's renderer, meets neither a label
+    placed before nor an ``obstacles`` box; a label that finds no free slot keeps the last one."""
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:  # the view limits as drawn (autoscaling is lazy)
+        ax.get_xlim(), ax.get_ylim()
+    placed = [o.get_window_extent(renderer) for o in obstacles]
+    for ann in labels:
+        for dx, dy, ha in LABEL_SLOTS:
+            ann.xyann = (dx, dy)
+            ann.set_horizontalalignment(ha)
+            box = ann.get_window_extent(renderer)
+            if not any(box.overlaps(b) for b in placed):
+                break
+        placed.append(box)
+
+
+def build_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, xlim=None, orbits=None):
+    """The bifurcation-diagram Figure (see :func:`draw_diagram` for the arguments).
 
     ``panels``: list of (ylabel, [(x, y, stability) per branch]);
     ``specials``: list of (label, kind, x, [y per panel]);
@@ -145,6 +192,7 @@ def draw_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, forma
     used_styles = set()
     used_kinds = set()
     used_orbit = set()
+    point_labels, other_labels = [], []
     for a, (ylabel, curves) in enumerate(panels):
         ax = axes[a]
         for x, y, stab in curves:
@@ -157,18 +205,27 @@ def draw_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, forma
                 else:  # stability unknown (non-finite Jacobian)
                     used_styles.add(None)
                     ax.plot(x[i:stop], y[i:stop], color="0.6", linestyle=":", linewidth=1.0)
-        for labels, kind, sx, sy in merge_coincident(specials, a, curves):
+        groups = merge_coincident(specials, a, curves)
+        for labels, kind, sx, sy in groups:
             used_kinds.add(kind)
             ax.plot([sx], [sy], marker=MARKERS[kind][0], color="black", markerfacecolor="white", markersize=6,
                     zorder=5)
-            ax.annotate(",".join(labels), (sx, sy), textcoords="offset points", xytext=(4, 4), fontsize=8)
+        xs = np.concatenate([np.ravel(c[0]) for c in curves] + [np.array([g[2] for g in groups])])
+        ys = np.concatenate([np.ravel(c[1]) for c in curves] + [np.array([g[3] for g in groups])])
+        spans = tuple(float(np.ptp(v)) if v.size and np.ptp(v) > 0 else 1.0 for v in (xs, ys))
+        for text, kinds, sx, sy in merged_labels(groups, spans=spans):
+            point_labels.append(ax.annotate(text, (sx, sy), textcoords="offset points", xytext=(4, 4), fontsize=8,
+                                            zorder=7))
         for fx, fys, text in failures:
             ax.plot([fx], [fys[a]], marker="X", color="red", markersize=9, zorder=6)
             right_half = xlim is not None and fx > 0.5 * (xlim[0] + xlim[1])
-            ax.annotate(text, (fx, fys[a]), textcoords="offset points", xytext=(-6 if right_half else 6, -12),
-                        ha="right" if right_half else "left", fontsize=7, color="red")
+            other_labels.append(ax.annotate(text, (fx, fys[a]), textcoords="offset points",
+                                            xytext=(-6 if right_half else 6, -12), ha="right" if right_half else "left",
+                                            fontsize=7, color="red"))
         if orbits:
+            n_texts = len(ax.texts)
             _orbit_curves(ax, orbits, a, used_orbit)
+            other_labels += list(ax.texts[n_texts:])
         ax.set_ylabel(ylabel)
         ax.grid(True, linewidth=0.3, alpha=0.5)
     axes[-1].set_xlabel(xlabel)
@@ -203,7 +260,8 @@ def draw_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, forma
     height = fig.get_figheight()
     bottom_in = 0.55 + (0.13 * min(len(notes), 7) + 0.1 if notes else 0.0)
     fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - 0.5 / height, bottom=bottom_in / height, hspace=0.12)
-    return render(fig, formats, dpi)
+    spread_labels(fig, point_labels, obstacles=other_labels)
+    return fig
 
 
 def draw_orbit_projections(orbits, pairs, *, title, cbar_label, dpi, formats) -> dict[str, bytes]:

@@ -284,10 +284,13 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
     if c.get(B.DIVERGED, 0):
         warn(result, f"{c[B.DIVERGED]} of {bm.n_nodes} nodes left the state bound (label -2); raise "
              "integration.bound if they are not real divergence", f"|state| > bound = {study.integration.bound:g}")
-    for a in atts:
-        if a.notes:
-            warn(result, f"{a.name}: its neighbourhood needed adjusting; if nodes stay unresolved, raise "
-                 "integration.t_max", [f"{a.name}: {note}" for note in a.notes])
+    for a in atts:  # which Lyapunov function was used is information; a reduced neighbourhood is a warning
+        shrunk = [n for n in a.notes if "capped" in n or "lowered" in n or "crosses its secant plane" in n]
+        if shrunk:
+            warn(result, f"{a.name}: its guaranteed neighbourhood is smaller than asked; if nodes stay unresolved, "
+                 "raise integration.t_max", [f"{a.name}: {note}" for note in a.notes])
+        elif a.notes:
+            result.warnings_detail.append({"warning": f"({a.name}: notes)", "detail": [f"{a.name}: {n}" for n in a.notes]})
     return result
 
 

@@ -1,0 +1,47 @@
+"""Special-point labels of bifurcation diagrams (issue 15 item 12): labels of points of different
+kinds on the same spot are merged ("BP1 = LP2"), and no two labels overprint: their bounding
+boxes, measured by matplotlib's renderer on the finished figure, do not intersect (a dense
+synthetic case here; figure 5 in tests/test_fig_studies.py)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+
+def label_overlaps(fig) -> list[tuple[str, str]]:
+    """Pairs of special-point labels (and other annotations) whose boxes intersect."""
+    renderer = fig.canvas.get_renderer()
+    found = []
+    for ax in fig.axes:
+        boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in ax.texts]
+        found += [(a, b) for (a, ba), (b, bb) in itertools.combinations(boxes, 2) if ba.overlaps(bb)]
+    return found
+
+
+def test_dense_labels_are_merged_or_moved_apart():
+    from krit_cli.numerics.core.results import SpecialKind
+    from krit_cli.reports.plotting import build_diagram
+
+    x = np.linspace(-1.0, 1.0, 200)
+    curves = [(x, x ** 2, np.zeros(200, dtype=int)), (x, -x ** 2, np.ones(200, dtype=int))]
+    specials = [(f"H{i + 1}", SpecialKind.HB, 0.02 * i, [0.0004 * i * i]) for i in range(8)]  # a tight cluster
+    specials += [("BP1", SpecialKind.BP, 0.5, [0.25]), ("LP2", SpecialKind.LP, 0.5, [0.25])]  # one spot, two kinds
+    fig = build_diagram([("y", curves)], specials, [], [], title="dense", xlabel="mu", dpi=100)
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    assert "BP1 = LP2" in texts and len(texts) == 9
+    assert label_overlaps(fig) == []
+
+
+def test_without_spreading_the_cluster_overprints(monkeypatch):
+    """The check above can fail: with the labels left at their first slot they intersect."""
+    from krit_cli.numerics.core.results import SpecialKind
+    from krit_cli.reports import plotting
+
+    monkeypatch.setattr(plotting, "spread_labels", lambda fig, labels, obstacles=(): None)
+    x = np.linspace(-1.0, 1.0, 200)
+    specials = [(f"H{i + 1}", SpecialKind.HB, 0.02 * i, [0.0004 * i * i]) for i in range(8)]
+    fig = plotting.build_diagram([("y", [(x, x ** 2, np.zeros(200, dtype=int))])], specials, [], [], title="dense",
+                                 xlabel="mu", dpi=100)
+    assert label_overlaps(fig)
