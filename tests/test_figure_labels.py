@@ -45,3 +45,24 @@ def test_without_spreading_the_cluster_overprints(monkeypatch):
     fig = plotting.build_diagram([("y", [(x, x ** 2, np.zeros(200, dtype=int))])], specials, [], [], title="dense",
                                  xlabel="mu", dpi=100)
     assert label_overlaps(fig)
+
+
+def test_title_shows_the_parameters_a_set_override_gave(cli, tmp_path, write_study, monkeypatch):
+    from krit_cli.reports import plotting
+
+    figs, real = [], plotting.render
+    monkeypatch.setattr(plotting, "render", lambda fig, formats, dpi: (figs.append(fig), real(fig, formats, dpi))[1])
+    path = write_study("""
+        kind: trim
+        name: titled
+        model: fighter_open
+        parameters: {altitude: 3000.0}
+        demand: {speed: [140.0, 150.0], gamma: 0.0}
+        trim:
+          fixed: {eta: 0.0, phi: 0.0}
+          guess: {alpha: 8.0, theta: 8.0, phi_s: -2.0, thrust: 10000.0}
+        """)
+    r = cli("run", str(path), "--out", str(tmp_path / "out"), "--set", "parameters.altitude=2500")
+    assert r.exit_code == 0, r.output
+    (fig,) = figs
+    assert fig._suptitle.get_text() == "titled (altitude = 2500)"

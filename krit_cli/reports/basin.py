@@ -13,7 +13,7 @@ from ..models.base import to_interface
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
-from .plotting import new_figure, render
+from .plotting import new_figure, render, figure_title
 
 SPECIAL_STYLE = {  # label: (colour, marker, legend text)
     -1: ("black", "X", "unresolved (t_max reached)"),
@@ -228,7 +228,7 @@ def basin_figure(result) -> dict[str, bytes]:
     ax.set_xlabel(qx.label())
     ax.set_ylabel(qy.label())
     fig.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.56, 0.9), fontsize=7.5, framealpha=0.9)
-    title = study.plot.title or study.name
+    title = figure_title(study)
     bad = counts.get(-1, 0) + counts.get(-3, 0)
     fig.suptitle(title + (f"  [{bad} node(s) unresolved/failed]" if bad else ""), fontsize=10,
                  color="red" if result.failures else "black")

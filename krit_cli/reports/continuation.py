@@ -10,6 +10,7 @@ import numpy as np
 from ..models.aircraft.derived import flight_outputs, output_units
 from ..models.base import to_interface
 from ..numerics.core.results import KIND_PREFIX, REPORTED_KINDS, SpecialKind, Stability, label_special_points  # noqa: F401
+from .plotting import figure_title
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
@@ -163,7 +164,7 @@ def _figure(result):
         list(uniq.values()),
         fails,
         list(result.failures),
-        title=study.plot.title or study.name,
+        title=figure_title(study),
         xlabel=pq.label(),
         dpi=study.output.dpi,
         formats=study.output.formats,

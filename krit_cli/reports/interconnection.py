@@ -13,7 +13,7 @@ from ..numerics.core.results import Stability
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
-from .plotting import new_figure, render
+from .plotting import new_figure, render, figure_title
 
 
 def _num(v) -> str:
@@ -82,7 +82,7 @@ def laws_figure(result) -> dict[str, bytes]:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
     axes[0].legend(list(handles.values()), list(handles.keys()), fontsize=7, loc="best", framealpha=0.85)
-    fig.suptitle(study.plot.title or study.name, fontsize=10)
+    fig.suptitle(figure_title(study), fontsize=10)
     fig.tight_layout()
     return render(fig, study.output.formats, study.output.dpi)
 

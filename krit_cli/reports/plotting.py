@@ -25,6 +25,19 @@ STYLE_LABELS = {
     Stability.OSCILLATORY: "unstable (oscillatory)",
     Stability.MIXED: "unstable (mixed)",
 }
+def figure_title(study, max_len: int = 110) -> str:
+    """A figure title built from what the run used: the study's ``plot.title`` (else its name)
+    and the model parameters the study sets, with their values after ``--set`` overrides
+    ("fig09a_gain_plane (K_omega = 9, phi_s = -25)"), cut to ``max_len`` characters."""
+    plot = getattr(study, "plot", None)
+    base = getattr(plot, "title", None) or study.name
+    params = ", ".join(f"{k} = {v:g}" for k, v in (getattr(study, "parameters", None) or {}).items())
+    if not params:
+        return base
+    text = f"{base} ({params})"
+    return text if len(text) <= max_len else text[: max_len - 4] + "...)"
+
+
 def new_figure(width: float, height: float, dpi: int):
     """A matplotlib Figure [inches] on an Agg canvas (object API: no pyplot, no GUI backend)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg

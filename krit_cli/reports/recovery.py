@@ -14,7 +14,7 @@ from ..numerics.core.results import Stability
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
-from .plotting import new_figure, render
+from .plotting import new_figure, render, figure_title
 
 
 def _num(v) -> str:
@@ -131,7 +131,7 @@ def recovery_figure(result) -> dict[str, bytes]:
             handles.setdefault(lab, h)
     if handles:
         axes[0].legend(list(handles.values()), list(handles.keys()), fontsize=7, loc="best", framealpha=0.85)
-    title = study.plot.title or study.name
+    title = figure_title(study)
     if not result.ok:
         title += "  [FAILED: " + path.end + "]" if not path.ok else "  [check failed]"
     fig.suptitle(title, fontsize=10)

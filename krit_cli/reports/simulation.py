@@ -12,7 +12,7 @@ from ..models.base import to_interface
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
-from .plotting import new_figure, render
+from .plotting import figure_title, new_figure, render
 
 
 def _num(v) -> str:
@@ -106,7 +106,7 @@ def time_histories_figure(result) -> dict[str, bytes]:
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(study.time.t_start, study.time.t_end)
     axes[0].legend(fontsize=7, loc="best", framealpha=0.85)
-    bottom_in = _title_and_notes(fig, result, study.plot.title or study.name, 0.55)
+    bottom_in = _title_and_notes(fig, result, figure_title(study), 0.55)
     h = fig.get_figheight()
     fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - 0.5 / h, bottom=bottom_in / h, hspace=0.12)
     return render(fig, study.output.formats, study.output.dpi)
@@ -144,7 +144,7 @@ def phase_figure(result) -> dict[str, bytes]:
     for ax in axes[k:]:
         ax.set_visible(False)
     axes[0].legend(fontsize=7, loc="best", framealpha=0.85)
-    bottom_in = _title_and_notes(fig, result, (study.plot.title or study.name) + ": phase portraits", 0.6)
+    bottom_in = _title_and_notes(fig, result, figure_title(study) + ": phase portraits", 0.6)
     h = fig.get_figheight()
     fig.subplots_adjust(left=0.75 / width, right=0.97, top=1.0 - 0.5 / h, bottom=bottom_in / h, hspace=0.3,
                         wspace=0.3)

@@ -12,7 +12,7 @@ from ..models.base import to_interface
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
-from .plotting import new_figure, render
+from .plotting import new_figure, render, figure_title
 
 
 def _num(v) -> str:
@@ -69,7 +69,7 @@ def sweep_figure(result) -> dict[str, bytes]:
     axes[-1].set_xlabel(result.variable.label())
     axes[-1].set_xlim(float(np.min(x)), float(np.max(x)))
     notes = list(result.failures)
-    title = study.plot.title or study.name
+    title = figure_title(study)
     if sh is not None:
         title += f"\nshaded: {sh.column} {'>' if sh.where == 'positive' else '<'} 0"
     fig.suptitle(title + ("  [FAILED: see manifest.json]" if notes else ""), fontsize=10,

@@ -14,7 +14,7 @@ from ..numerics.core.results import Stability
 from . import register_report
 from .common import ReportFiles
 from .common import manifest as manifest_frame
-from .plotting import new_figure, render
+from .plotting import new_figure, render, figure_title
 
 DEMAND_UNITS = {"alpha": "deg", "gamma": "deg", "turn_rate": "deg/s", "pitch_rate": "deg/s", "load_factor": "-",
                 "roll_rate": "deg/s"}
@@ -122,7 +122,7 @@ def trims_figure(result) -> dict[str, bytes]:
         ax.grid(True, linewidth=0.3, alpha=0.5)
     axes[-1, 0].set_xlabel(_demand_label(model, xkey))
     axes[0, 0].legend(fontsize=7, loc="best", framealpha=0.85)
-    title = study.plot.title or study.name
+    title = figure_title(study)
     n_bad = sum(not pt.ok for pt in result.points)
     if n_bad:
         title += f"  [{n_bad} demand(s) without trim]"
