@@ -66,3 +66,22 @@ def test_title_shows_the_parameters_a_set_override_gave(cli, tmp_path, write_stu
     assert r.exit_code == 0, r.output
     (fig,) = figs
     assert fig._suptitle.get_text() == "titled (altitude = 2500)"
+
+
+def test_legend_sits_outside_the_data():
+    from krit_cli.numerics.core.results import SpecialKind
+    from krit_cli.reports.plotting import build_diagram
+
+    x = np.linspace(-1.0, 1.0, 50)
+    curves = [(x, x, np.array([0, 1, 2, 3] * 12 + [0, 0]))]
+    specials = [("H1", SpecialKind.HB, 0.0, [0.0, 0.0]), ("LP1", SpecialKind.LP, 0.5, [0.5, 0.5]),
+                ("BP1", SpecialKind.BP, -0.5, [-0.5, -0.5])]
+    fig = build_diagram([("y", curves), ("z", curves)], specials, [], [], title="legend", xlabel="mu", dpi=100)
+    renderer = fig.canvas.get_renderer()
+    fig.canvas.draw()
+    (leg,) = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    lb = leg.get_window_extent(renderer)
+    assert len(leg.get_texts()) == 7
+    for ax in fig.axes:
+        assert not lb.overlaps(ax.get_window_extent(renderer))  # not on any panel
+    assert not lb.overlaps(fig._suptitle.get_window_extent(renderer))  # nor on the title

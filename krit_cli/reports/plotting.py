@@ -200,7 +200,7 @@ def build_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, xlim
     from matplotlib.lines import Line2D
 
     n = max(1, len(panels))
-    fig = new_figure(7.0, 2.6 * n + 0.9, dpi)
+    fig = new_figure(7.0, 2.6 * n + 1.4, dpi)
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
     used_styles = set()
     used_kinds = set()
@@ -262,8 +262,10 @@ def build_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, xlim
                 for k, m in ORBIT_MARKERS.items() if k in used_orbit]
     if failures:
         handles.append(Line2D([], [], color="red", marker="X", linestyle="none", label="branch failed here"))
-    if handles:
-        axes[0].legend(handles=handles, fontsize=7, loc="best", framealpha=0.85)
+    legend_rows = -(-len(handles) // 3)
+    if handles:  # above the top panel, outside the data (3 columns)
+        axes[0].legend(handles=handles, fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.01, 1.0, 0.1),
+                       mode="expand", ncol=3, frameon=False, borderaxespad=0.0)
     full_title = title + ("  [FAILED: see manifest.json]" if notes else "")
     fig.suptitle(full_title, fontsize=10, color="red" if notes else "black")
     if notes:
@@ -272,7 +274,8 @@ def build_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, xlim
     # fixed margins in inches (tight_layout costs ~0.25 s per figure)
     height = fig.get_figheight()
     bottom_in = 0.55 + (0.13 * min(len(notes), 7) + 0.1 if notes else 0.0)
-    fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - 0.5 / height, bottom=bottom_in / height, hspace=0.12)
+    top_in = 0.45 + 0.15 * legend_rows
+    fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - top_in / height, bottom=bottom_in / height, hspace=0.12)
     spread_labels(fig, point_labels, obstacles=other_labels)
     return fig
 
