@@ -282,8 +282,8 @@ def run(loaded, progress: Progress = no_progress) -> BasinResult:
     if c.get(B.FAILED, 0):
         result.failures.append(f"{c[B.FAILED]} of {bm.n_nodes} nodes failed to integrate (label -3)")
     if c.get(B.DIVERGED, 0):
-        warn(result, f"{c[B.DIVERGED]} of {bm.n_nodes} nodes left the state bound (label -2); raise "
-             "integration.bound if they are not real divergence", f"|state| > bound = {study.integration.bound:g}")
+        warn(result, f"{c[B.DIVERGED]} of {bm.n_nodes} nodes diverged (left the state bound, label -2); raise "
+             "integration.bound if it is too tight", f"|state| > bound = {study.integration.bound:g}")
     for a in atts:  # which Lyapunov function was used is information; a reduced neighbourhood is a warning
         shrunk = [n for n in a.notes if "capped" in n or "lowered" in n or "crosses its secant plane" in n]
         if shrunk:
