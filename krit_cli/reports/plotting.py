@@ -200,7 +200,7 @@ def build_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, xlim
     from matplotlib.lines import Line2D
 
     n = max(1, len(panels))
-    fig = new_figure(7.0, 2.6 * n + 1.4, dpi)
+    fig = new_figure(7.0, 2.6 * n + 0.9, dpi)  # grows below by the legend's rows
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
     used_styles = set()
     used_kinds = set()
@@ -272,9 +272,10 @@ def build_diagram(panels, specials, failures, notes, *, title, xlabel, dpi, xlim
         text = "\n".join(notes[:6]) + ("\n..." if len(notes) > 6 else "")
         fig.text(0.01, 0.005, text, fontsize=6.5, color="red", va="bottom", ha="left", wrap=True)
     # fixed margins in inches (tight_layout costs ~0.25 s per figure)
-    height = fig.get_figheight()
     bottom_in = 0.55 + (0.13 * min(len(notes), 7) + 0.1 if notes else 0.0)
     top_in = 0.45 + 0.15 * legend_rows
+    fig.set_size_inches(7.0, 2.6 * n + 0.85 + 0.15 * legend_rows)
+    height = fig.get_figheight()
     fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - top_in / height, bottom=bottom_in / height, hspace=0.12)
     spread_labels(fig, point_labels, obstacles=other_labels)
     return fig
