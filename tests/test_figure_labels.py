@@ -49,9 +49,10 @@ def test_without_spreading_the_cluster_overprints(monkeypatch):
 
 def test_title_shows_the_parameters_a_set_override_gave(cli, tmp_path, write_study, monkeypatch):
     from krit_cli.reports import plotting
+    from krit_cli.reports import trim as trim_report  # it calls its own imported name `render`
 
     figs, real = [], plotting.render
-    monkeypatch.setattr(plotting, "render", lambda fig, formats, dpi: (figs.append(fig), real(fig, formats, dpi))[1])
+    monkeypatch.setattr(trim_report, "render", lambda fig, formats, dpi: (figs.append(fig), real(fig, formats, dpi))[1])
     path = write_study("""
         kind: trim
         name: titled
