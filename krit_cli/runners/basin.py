@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_interface, to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn
 from ._interrupt import Interrupted, checkpoint, stop
 
 
@@ -292,7 +292,7 @@ def _run(loaded, progress, executor) -> BasinResult:
             stop(result)
             atts = list(disc.attractors) if disc is not None else []
         result.discovery = disc
-        result.warnings += [f"discovery: {msg}" for msg in (disc.notes if disc is not None else [])]
+        _discovery_warnings(result, disc.notes if disc is not None else [])
     elif study.discover:
         d = study.discovery
         seeds = [center.copy()]
@@ -315,7 +315,7 @@ def _run(loaded, progress, executor) -> BasinResult:
             bm = (_partial_map(B, plane, u_rng, v_rng, n1, n2, study.execution.tile, collect.tiles,
                                time.perf_counter() - t0) if collect.atts is not None else None)
         result.discovery = disc
-        result.warnings += [f"discovery: {msg}" for msg in (disc.notes if disc is not None else [])]
+        _discovery_warnings(result, disc.notes if disc is not None else [])
         for k, a in enumerate(disc.aperiodic if disc is not None else []):
             a.name = a.name or f"A{k + 1}"
             result.failures.append(f"{a.name}: a {a.type} attractor (largest Lyapunov exponent {a.lyapunov:.4g} 1/s, "
@@ -404,8 +404,25 @@ def _run(loaded, progress, executor) -> BasinResult:
     if c.get(B.FAILED, 0):
         result.failures.append(f"{c[B.FAILED]} of {bm.n_nodes} nodes failed to integrate (label -3)")
     if c.get(B.DIVERGED, 0):
-        result.warnings.append(f"{c[B.DIVERGED]} of {bm.n_nodes} nodes diverged: |state| > bound = "
-                               f"{study.integration.bound:g} (label -2)")
-    for a in atts:
-        result.warnings += [f"{a.name}: {note}" for note in a.notes]
+        warn(result, f"{c[B.DIVERGED]} of {bm.n_nodes} nodes diverged (left the state bound, label -2); raise "
+             "integration.bound if it is too tight", f"|state| > bound = {study.integration.bound:g}")
+    for a in atts:  # which Lyapunov function was used is information; a reduced neighbourhood is a warning
+        shrunk = [n for n in a.notes if "capped" in n or "lowered" in n or "crosses its secant plane" in n]
+        if shrunk:
+            warn(result, f"{a.name}: its guaranteed neighbourhood is smaller than asked; if nodes stay unresolved, "
+                 "raise integration.t_max", [f"{a.name}: {note}" for note in a.notes])
+        elif a.notes:
+            result.warnings_detail.append({"warning": f"({a.name}: notes)", "detail": [f"{a.name}: {n}" for n in a.notes]})
     return result
+
+
+def _discovery_warnings(result, notes: list[str]) -> None:
+    """Attractor discovery: a budget that ran out is a warning; the per-candidate notes go to the manifest."""
+    if not notes:
+        return
+    budget = [n for n in notes if "max_candidates" in n]
+    if budget:
+        warn(result, "attractor discovery stopped at its candidate budget; raise discovery.max_candidates",
+             [f"discovery: {n}" for n in notes])
+    else:
+        result.warnings_detail.append({"warning": "(attractor discovery notes)", "detail": [f"discovery: {n}" for n in notes]})

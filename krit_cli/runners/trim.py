@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..models.base import to_internal
-from . import Progress, StudyResult, no_progress, register_runner
+from . import Progress, StudyResult, no_progress, register_runner, warn, warn_table_ranges
 from ._interrupt import stop
 
 
@@ -64,7 +64,7 @@ def _internal(model, values: dict) -> dict:
 
 
 def _demand_text(demand: dict) -> str:
-    return ", ".join(f"{k} = {v:g}" for k, v in demand.items() if v is not None)
+    return ", ".join(f"{k} = {v:g}" for k, v in demand.items() if v is not None and not (k == "turn_rate" and v == 0))
 
 
 @register_runner("trim")
@@ -89,6 +89,8 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
     v_unit = _unit(model, "V")
     guess = dict(guess0)
     n_rows = d.rows()
+    kind = d.manoeuvre()
+    per_row = list(d.parameters)
     t0 = time.perf_counter()
     for i in range(n_rows):
         if stop(result):
@@ -99,10 +101,16 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
             speed=None if row["speed"] is None else float(to_internal(row["speed"], v_unit)),
             alpha=None if row["alpha"] is None else row["alpha"] * deg,
             altitude=None if row["altitude"] is None else float(row["altitude"]),
-            gamma=None if row["gamma"] is None else row["gamma"] * deg,
+            gamma=None if row["gamma"] is None or kind == "roll" else row["gamma"] * deg,
             turn_rate=row["turn_rate"] * deg,
+            coordinated=d.coordinated,
+            pitch_rate=None if row["pitch_rate"] is None else row["pitch_rate"] * deg,
+            load_factor=None if row["load_factor"] is None else float(row["load_factor"]),
+            roll_rate=None if row["roll_rate"] is None else row["roll_rate"] * deg,
+            roll_axis=d.roll_axis,
         )
         fx = {k: v for k, v in fixed.items() if not (k == "altitude" and kw["altitude"] is not None)}
+        fx.update(_internal(model, {k: row[k] for k in per_row}))  # this row's model parameters
         r = trim_flight(model, free=free, fixed=fx, guess=guess, bounds=bounds, tol=t.tol, **kw)
         if not r.ok and guess != guess0:  # a chain that sticks: retry from the study's guess
             r0 = trim_flight(model, free=free, fixed=fx, guess=guess0, bounds=bounds, tol=t.tol, **kw)
@@ -129,15 +137,21 @@ def run(loaded, progress: Progress = no_progress) -> TrimStudyResult:
         else:
             result.failures.append(f"row {i + 1} ({_demand_text(row)}): {pt.message}")
     progress("trimming", n_rows, n_rows)
+    if kind == "roll" and any(pt.ok for pt in result.points):
+        from ..models.aircraft.trim import _gravity
+
+        if (_gravity(model, base) or 0.0) != 0.0:
+            warn(result, "steady roll with gravity: the trim holds only at the fixed theta and phi; set parameter g "
+                 "to 0 for a lasting roll")
     if (model.extras or {}).get("table_ranges"):
-        from ..models.aircraft.table_ranges import out_of_range, range_warnings
+        from ..models.aircraft.table_ranges import out_of_range
 
         hits = []
         for i, pt in enumerate(result.points):
             found = out_of_range(model, pt.x, pt.p) if np.all(np.isfinite(pt.x)) else []
             pt.extrapolated = sorted({h.table for h in found})
             hits.append((f"row {i + 1}", found))
-        result.warnings += range_warnings(model, hits)
+        warn_table_ranges(result, model, hits)
     result.timings["trim"] = time.perf_counter() - t0
     return result
 
