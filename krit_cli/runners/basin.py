@@ -391,9 +391,9 @@ def _run(loaded, progress, executor) -> BasinResult:
     if bm is None:
         return result
     if result.interrupted:
-        result.warnings.append(f"interrupted: {bm.computed} of {bm.n_nodes} nodes computed; basin.csv holds those "
-                               f"nodes only; the counts and fractions are of the whole grid, the rest labelled "
-                               f"{NOT_COMPUTED} (not computed)")
+        warn(result, f"interrupted: {bm.computed} of {bm.n_nodes} nodes computed; use --resume to finish the map",
+             f"basin.csv holds those nodes only; the counts and fractions are of the whole grid, the rest labelled "
+             f"{NOT_COMPUTED} (not computed)")
     result.timings["grid"] = bm.elapsed
     if study.discover:
         result.timings["attractors"] = time.perf_counter() - t0 - bm.elapsed

@@ -306,8 +306,9 @@ def _with_settled_set(result, model, xe, p_in, sched, eq, conv, kw, progress):
     ss = settled_set(model.funcs, xe, p_in, sched, **kw)
     result.timings["certified neighbourhood"] = time.perf_counter() - t1
     if ss is None:
-        result.warnings.append("no flow-map certified neighbourhood of the inside law's equilibrium (runs are "
-                               "classified on entering the Lyapunov ellipsoid only)")
+        warn(result, "no certified set beyond the Lyapunov ellipsoid: runs settle slower; raise integration.t_max if "
+             "runs stay unresolved", "no flow-map certified neighbourhood of the inside law's equilibrium (runs are "
+             "classified on entering the Lyapunov ellipsoid only)")
         return conv
     result.settled = ss
     return it.EllipsoidStop(np.stack([eq.x, ss.x]), np.stack([eq.P, ss.P]), np.array([eq.level, ss.level]))
