@@ -27,11 +27,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from krit_cli.models import get_model  # noqa: E402
-from krit_cli.numerics.equilibria.continuation import (  # noqa: E402
-    continue_entry,
-    continue_equilibrium,
-    settings_vector,
-)
+from krit_cli.numerics.equilibria import continue_equilibrium  # noqa: E402
+from krit_cli.numerics.equilibria.common import branch_out, eq_settings  # noqa: E402
+from krit_cli.numerics.equilibria.kernel import continue_entry  # noqa: E402
 from krit_cli.numerics.core.newton import newton_equilibrium  # noqa: E402
 from krit_cli.numerics.core.results import ContinuationSettings  # noqa: E402
 
@@ -163,16 +161,9 @@ def python_continuation(funcs, x0, p, k, s: ContinuationSettings):
 
 def run_core(funcs, x0, p, k, s):
     n = len(x0)
-    cap = s.max_points + 2
-    pts = np.zeros((cap, n + 1))
-    tans = np.zeros((cap, n + 1))
-    eig = np.zeros((cap, n), dtype=np.complex128)
-    stab = np.zeros(cap, dtype=np.int64)
-    tests = np.zeros((cap, 3))
-    events = np.zeros((3 * cap, 2), dtype=np.int64)
-    out = continue_entry(funcs.rhs, funcs.jac, bool(funcs.has_jac), x0, p, k, np.zeros(n + 1), settings_vector(s),
-                         pts, tans, eig, stab, tests, events)
-    return out, pts[: out[0]], events[: out[1]]
+    rec = branch_out(s.max_points + 2, n)
+    out = continue_entry(funcs.rhs, funcs.jac, bool(funcs.has_jac), k, p, x0, np.zeros(n + 1), eq_settings(s), rec)
+    return out, rec.pts[: out[0]], rec.events[: out[1]]
 
 
 def best_of(fn, repeat):
@@ -216,7 +207,9 @@ t0 = time.perf_counter()
 sys.path.insert(0, {root!r})
 import numpy as np
 from krit_cli.models.benchmarks import ab_reaction  # the factory: no discovery of other models
-from krit_cli.numerics.equilibria.continuation import continue_equilibrium, continue_entry, locate_entry
+from krit_cli.numerics.equilibria import continue_equilibrium
+from krit_cli.numerics.equilibria.kernel import continue_entry
+from krit_cli.numerics.equilibria.locate import locate_entry
 from krit_cli.numerics.core.results import ContinuationSettings
 t1 = time.perf_counter()
 m = ab_reaction()

@@ -1,20 +1,32 @@
-"""Shared parts of equilibrium continuation: the settings-vector layout, the notes the kernel returns,
-the turn limit, and :func:`settings_vector` (ContinuationSettings -> float vector)."""
+"""Records of equilibrium continuation and the notes its kernel returns.
+
+* :class:`EqProblem`: what defines H(u) = F(x, p with p[k] = lambda) = 0 (model functions,
+  parameter vector, index k of lambda);
+* :class:`EqSettings`: the numba-side continuation controls (from ContinuationSettings by
+  :func:`eq_settings`, typed by :data:`SETTINGS_TYPE` in the entries' signatures);
+* :class:`BranchOut` / :class:`LocateOut`: the output arrays of one branch / one located point.
+
+Work arrays live in :class:`krit_cli.numerics.equilibria.steps.EqWork`.
+"""
 
 from __future__ import annotations
 
+import warnings
+from typing import Callable, NamedTuple
+
 import numpy as np
 from numba import types
+from numba.core.errors import NumbaExperimentalFeatureWarning
 
 from ..core.results import ContinuationSettings, SpecialKind
-
+from ..core.signatures import C128_1D, C128_2D, F64_1D, F64_2D, I64_1D
 
 I64_2D = types.int64[:, ::1]
 
-# indices into the settings vector passed to numba
-S_DS, S_DSMIN, S_DSMAX, S_MAXPTS, S_TOL, S_MAXIT, S_PMIN, S_PMAX = 0, 1, 2, 3, 4, 5, 6, 7
-S_BOUND, S_GROW, S_LP, S_BP, S_HB, S_LOCTOL, S_WEIGHT, S_DIR = 8, 9, 10, 11, 12, 13, 14, 15
-N_SETTINGS = 16
+# numba flags a first-class function stored in a tuple (EqProblem.rhs / .jac) as experimental once per
+# compiled site; the kernels here rely on it deliberately (as every solver relies on RHS_TYPE arguments).
+warnings.filterwarnings("ignore", message="First-class function type feature is experimental",
+                        category=NumbaExperimentalFeatureWarning, module=r".*krit_cli.numerics.equilibria")
 
 # notes returned by the core (why RANGE etc.)
 NOTE_NONE = 0
@@ -27,25 +39,96 @@ NOTE_START_SINGULAR = 5  # tangent at the start undefined (singular bordered mat
 COS_MAX_TURN = 0.8  # reject steps whose tangent turns by more than acos(0.8) ~ 37 deg
 
 
-def settings_vector(s: ContinuationSettings) -> np.ndarray:
-    v = np.empty(N_SETTINGS)
-    v[S_DS] = s.ds
-    v[S_DSMIN] = s.ds_min
-    v[S_DSMAX] = s.ds_max
-    v[S_MAXPTS] = s.max_points
-    v[S_TOL] = s.newton_tol
-    v[S_MAXIT] = s.max_newton_iter
-    v[S_PMIN] = s.param_min
-    v[S_PMAX] = s.param_max
-    v[S_BOUND] = s.state_bound
-    v[S_GROW] = s.step_growth
-    v[S_LP] = 1.0 if s.detect_lp else 0.0
-    v[S_BP] = 1.0 if s.detect_bp else 0.0
-    v[S_HB] = 1.0 if s.detect_hopf else 0.0
-    v[S_LOCTOL] = s.locate_tol
-    v[S_WEIGHT] = s.param_weight
-    v[S_DIR] = 1.0 if s.direction >= 0 else -1.0
-    return v
+class EqProblem(NamedTuple):
+    """H(u) = F(x, p) with p = p0 except p[k] = lambda, u = (x, lambda): ``rhs``/``jac`` (RHS_TYPE,
+    JAC_TYPE), ``has_jac`` (analytic Jacobian or central differences), ``k``, ``p0`` float64[n_p]."""
+
+    rhs: Callable
+    jac: Callable
+    has_jac: bool
+    k: int
+    p0: np.ndarray
+
+
+class EqSettings(NamedTuple):
+    """Continuation controls in numba: steps ds in [ds_min, ds_max] grown by ``grow`` after a
+    corrector converging in <= 3 iterations; corrector tolerance ``tol`` on ||H|| and at most
+    ``max_it`` iterations; window pmin <= lambda <= pmax, |x_i| <= ``bound``, ``max_points``;
+    which test functions to watch; ``loc_tol`` of the location; ``w2`` = (param_weight)^2, the
+    weight of lambda in the arclength norm <a, b>_W = a_x . b_x + w2 a_lambda b_lambda; the
+    start ``direction`` (+-1) of lambda."""
+
+    ds: float
+    ds_min: float
+    ds_max: float
+    max_points: int
+    tol: float
+    max_it: int
+    pmin: float
+    pmax: float
+    bound: float
+    grow: float
+    detect_lp: bool
+    detect_bp: bool
+    detect_hb: bool
+    loc_tol: float
+    w2: float
+    direction: float
+
+
+_F, _I, _B = types.float64, types.int64, types.boolean
+SETTINGS_TYPE = types.NamedTuple((_F, _F, _F, _I, _F, _I, _F, _F, _F, _F, _B, _B, _B, _F, _F, _F), EqSettings)
+
+
+def eq_settings(s: ContinuationSettings) -> EqSettings:
+    """The :class:`EqSettings` of ``s`` (typed as :data:`SETTINGS_TYPE`)."""
+    return EqSettings(
+        float(s.ds), float(s.ds_min), float(s.ds_max), int(s.max_points), float(s.newton_tol),
+        int(s.max_newton_iter), float(s.param_min), float(s.param_max), float(s.state_bound),
+        float(s.step_growth), bool(s.detect_lp), bool(s.detect_bp), bool(s.detect_hopf),
+        float(s.locate_tol), float(s.param_weight) ** 2, 1.0 if s.direction >= 0 else -1.0,
+    )  # fmt: skip
+
+
+class BranchOut(NamedTuple):
+    """Outputs of one branch (overwritten), per point m: ``pts``/``tans`` (max_pts, n + 1) the point
+    u and unit tangent, ``eig`` complex (max_pts, n), ``stab`` int64 stability codes, ``tests``
+    (max_pts, 3) the (LP, BP, HB) test functions; ``events`` int64 (max_events, 2): (kind, m) for a
+    sign change between points m and m + 1."""
+
+    pts: np.ndarray
+    tans: np.ndarray
+    eig: np.ndarray
+    stab: np.ndarray
+    tests: np.ndarray
+    events: np.ndarray
+
+
+BRANCH_OUT_TYPE = types.NamedTuple((F64_2D, F64_2D, C128_2D, I64_1D, F64_2D, I64_2D), BranchOut)
+
+
+def branch_out(cap: int, n: int) -> BranchOut:
+    """A zeroed :class:`BranchOut` for ``cap`` points of n states (3 cap event slots)."""
+    return BranchOut(np.zeros((cap, n + 1)), np.zeros((cap, n + 1)), np.zeros((cap, n), dtype=np.complex128),
+                     np.zeros(cap, dtype=np.int64), np.zeros((cap, 3)), np.zeros((3 * cap, 2), dtype=np.int64))
+
+
+class LocateOut(NamedTuple):
+    """Outputs of one location (overwritten): ``u``, ``t`` float64[n + 1] the point and tangent,
+    ``q`` complex[n] the Hopf eigenvector, ``info`` float64[9] (see ``locate_core``)."""
+
+    u: np.ndarray
+    t: np.ndarray
+    q: np.ndarray
+    info: np.ndarray
+
+
+LOCATE_OUT_TYPE = types.NamedTuple((F64_1D, F64_1D, C128_1D, F64_1D), LocateOut)
+
+
+def locate_out(n: int) -> LocateOut:
+    """A zeroed :class:`LocateOut` for n states."""
+    return LocateOut(np.empty(n + 1), np.empty(n + 1), np.zeros(n, dtype=np.complex128), np.zeros(9))
 
 
 _KIND = {1: SpecialKind.LP, 2: SpecialKind.BP, 3: SpecialKind.HB, 4: SpecialKind.NS}

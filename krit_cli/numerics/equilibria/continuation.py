@@ -30,70 +30,8 @@ This module re-exports the split files: :mod:`.common` (layouts, settings vector
 named steps), :mod:`.kernel` (``continue_core``), :mod:`.locate` (``locate_core``), :mod:`.driver`
 (``continue_equilibrium``, ``locate_special``), :mod:`.switching` (branch switching)."""
 
-from .common import (  # noqa: F401
-    COS_MAX_TURN,
-    I64_2D,
-    NOTE_LANDED,
-    NOTE_LANDING_FAILED,
-    NOTE_NONE,
-    NOTE_START_OUTSIDE,
-    NOTE_START_SINGULAR,
-    NOTE_STATE_BOUND,
-    N_SETTINGS,
-    S_BOUND,
-    S_BP,
-    S_DIR,
-    S_DS,
-    S_DSMAX,
-    S_DSMIN,
-    S_GROW,
-    S_HB,
-    S_LOCTOL,
-    S_LP,
-    S_MAXIT,
-    S_MAXPTS,
-    S_PMAX,
-    S_PMIN,
-    S_TOL,
-    S_WEIGHT,
-    _KIND,
-    settings_vector,
-)
-from .steps import (  # noqa: F401
-    _DH,
-    _H,
-    _corrector,
-    _crossings_missed,
-    _detect,
-    _dotw,
-    _eig_tests,
-    _n_right_of,
-    _store,
-    _tangent,
-)
-from .kernel import (  # noqa: F401
-    EqWork,
-    continue_core,
-    continue_entry,
-)
-from .locate import (  # noqa: F401
-    _curve_test,
-    _fx,
-    augmented_jacobian_entry,
-    locate_core,
-    locate_entry,
-)
-from .driver import (  # noqa: F401
-    _message,
-    continue_equilibrium,
-    locate_special,
-)
-from .switching import (  # noqa: F401
-    _dist_to_branch,
-    _polyline_distance,
-    _second_diff,
-    _segment_distance,
-    _stop_at_known_bp,
-    branch_directions,
-    continue_with_branch_switching,
-)
+from .common import BranchOut, EqProblem, EqSettings, LocateOut, eq_settings  # noqa: F401
+from .kernel import continue_core, continue_entry  # noqa: F401
+from .locate import augmented_jacobian_entry, locate_core, locate_entry  # noqa: F401
+from .driver import continue_equilibrium, locate_special  # noqa: F401
+from .switching import branch_directions, continue_with_branch_switching  # noqa: F401

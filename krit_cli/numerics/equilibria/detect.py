@@ -75,13 +75,6 @@ def hopf_test(ev):
 
 
 @njit(cache=True)
-def _set_point(u, n, k, x, p):
-    for i in range(n):
-        x[i] = u[i]
-    p[k] = u[n]
-
-
-@njit(cache=True)
 def param_column(rhs, x, p, k, out, fm):
     """dF/dp_k by central differences (step FD_STEP max(1, |p_k|)) into ``out``; restores p."""
     lam = p[k]
@@ -96,8 +89,12 @@ def param_column(rhs, x, p, k, out, fm):
 
 
 @njit(cache=True)
-def extended_residual(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, G):
-    """Residual G(z) of the extended system of ``kind`` (1 fold, 2 branch point, 3 Hopf)."""
+def extended_residual(kind, prob, z, cr, ci, G):
+    """Residual G(z) of the extended system of ``kind`` (1 fold, 2 branch point, 3 Hopf; module
+    docstring) for the problem record ``prob`` (EqProblem); cr, ci: float64[n] normalisation
+    vectors (n states; ignored for kind 2)."""
+    rhs, jac, has_jac, k, p = prob.rhs, prob.jac, prob.has_jac, prob.k, prob.p0
+    n = cr.shape[0]
     x = z[:n].copy()
     pw = p.copy()
     pw[k] = z[n]
@@ -158,8 +155,9 @@ def extended_residual(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, G):
 
 
 @njit(cache=True)
-def extended_newton(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, tol, max_iter):
-    """Newton on the extended system (central-difference Jacobian, step 1e-5 max(1,|z_j|)).
+def extended_newton(kind, prob, z, cr, ci, tol, max_iter):
+    """Newton on the extended system G(z) = 0 of :func:`extended_residual` (central-difference
+    Jacobian, step 1e-5 max(1,|z_j|); Kuznetsov 3rd ed., sec. 10.2).
 
     Updates ``z`` in place; returns (converged, ||G||_inf, iterations). Converged when two
     successive updates are below ``tol`` (relative to max(1, ||z||_inf)).
@@ -174,16 +172,16 @@ def extended_newton(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, tol, max_iter):
     zw = z.copy()
     res = np.inf
     for it in range(1, max_iter + 1):
-        extended_residual(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, G)
+        extended_residual(kind, prob, z, cr, ci, G)
         res = inf_norm(G)
         if not np.isfinite(res):
             return False, res, it
         for j in range(m):
             h = 1e-5 * max(1.0, abs(z[j]))
             zw[j] = z[j] + h
-            extended_residual(kind, rhs, jac, has_jac, zw, n, k, p, cr, ci, Gp)
+            extended_residual(kind, prob, zw, cr, ci, Gp)
             zw[j] = z[j] - h
-            extended_residual(kind, rhs, jac, has_jac, zw, n, k, p, cr, ci, Gm)
+            extended_residual(kind, prob, zw, cr, ci, Gm)
             zw[j] = z[j]
             for i in range(m):
                 Jg[i, j] = (Gp[i] - Gm[i]) / (2.0 * h)
@@ -199,7 +197,7 @@ def extended_newton(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, tol, max_iter):
             return False, res, it
         if step <= tol * max(1.0, inf_norm(z)):
             if small:
-                extended_residual(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, G)
+                extended_residual(kind, prob, z, cr, ci, G)
                 return True, inf_norm(G), it
             small = True  # one more step: the error after it is far below tol
     return False, res, max_iter
@@ -208,9 +206,16 @@ def extended_newton(kind, rhs, jac, has_jac, z, n, k, p, cr, ci, tol, max_iter):
 # ---------------------------------------------------------------- multilinear forms
 
 
+_D2_OFFS = (-2.0, -1.0, 0.0, 1.0, 2.0)
+_D2_COEF = (-1.0, 16.0, -30.0, 16.0, -1.0)  # / 12 h^2: 5-point second derivative, O(h^4)
+_D3_OFFS = (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0)
+_D3_COEF = (0.125, -1.0, 1.625, -1.625, 1.0, -0.125)  # / h^3: 6-point third derivative, O(h^4)
+
+
 @njit(cache=True)
-def _d2(rhs, x, p, u, out, xw, fw):
-    """d^2/dt^2 F(x + t u) at t = 0 (5-point stencil, O(h^4)), into ``out``."""
+def _dstencil(rhs, x, p, u, out, xw, fw, step, offs, coef, order, denom):
+    """d^order/dt^order F(x + t u) at t = 0 into ``out``: sum_m coef_m F(x + offs_m h u/|u|) |u|^order
+    / (denom h^order), h = directional_step(step, x, u)."""
     n = x.shape[0]
     nu = 0.0
     for i in range(n):
@@ -219,45 +224,32 @@ def _d2(rhs, x, p, u, out, xw, fw):
     if nu == 0.0:
         out[:] = 0.0
         return
-    h = directional_step(H2_STEP, x, u)
+    h = directional_step(step, x, u)
     out[:] = 0.0
-    offs = (-2.0, -1.0, 0.0, 1.0, 2.0)
-    coef = (-1.0, 16.0, -30.0, 16.0, -1.0)
-    for m in range(5):
+    for m in range(len(offs)):
         for i in range(n):
             xw[i] = x[i] + offs[m] * h * u[i] / nu
         rhs(xw, p, fw)
         for i in range(n):
             out[i] += coef[m] * fw[i]
-    sc = nu * nu / (12.0 * h * h)
+    sc = 1.0
+    for _ in range(order):
+        sc *= nu / h
+    sc /= denom
     for i in range(n):
         out[i] *= sc
+
+
+@njit(cache=True)
+def _d2(rhs, x, p, u, out, xw, fw):
+    """d^2/dt^2 F(x + t u) at t = 0 (5-point stencil, O(h^4), h = eps^(1/6) s), into ``out``."""
+    _dstencil(rhs, x, p, u, out, xw, fw, H2_STEP, _D2_OFFS, _D2_COEF, 2, 12.0)
 
 
 @njit(cache=True)
 def _d3(rhs, x, p, u, out, xw, fw):
-    """d^3/dt^3 F(x + t u) at t = 0 (6-point stencil, O(h^4)), into ``out``."""
-    n = x.shape[0]
-    nu = 0.0
-    for i in range(n):
-        nu += u[i] * u[i]
-    nu = np.sqrt(nu)
-    if nu == 0.0:
-        out[:] = 0.0
-        return
-    h = directional_step(H3_STEP, x, u)
-    out[:] = 0.0
-    offs = (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0)
-    coef = (0.125, -1.0, 1.625, -1.625, 1.0, -0.125)
-    for m in range(6):
-        for i in range(n):
-            xw[i] = x[i] + offs[m] * h * u[i] / nu
-        rhs(xw, p, fw)
-        for i in range(n):
-            out[i] += coef[m] * fw[i]
-    sc = nu * nu * nu / (h * h * h)
-    for i in range(n):
-        out[i] *= sc
+    """d^3/dt^3 F(x + t u) at t = 0 (6-point stencil, O(h^4), h = eps^(1/7) s), into ``out``."""
+    _dstencil(rhs, x, p, u, out, xw, fw, H3_STEP, _D3_OFFS, _D3_COEF, 3, 1.0)
 
 
 @njit(cache=True)

@@ -12,7 +12,9 @@ from .common import (
     NOTE_START_SINGULAR,
     NOTE_STATE_BOUND,
     _KIND,
-    settings_vector,
+    branch_out,
+    eq_settings,
+    locate_out,
 )
 from .detect import first_lyapunov
 from .kernel import continue_entry
@@ -49,14 +51,11 @@ def locate_special(funcs, kind: int, ua, ub, p, param_index, settings: Continuat
     ua = np.ascontiguousarray(ua, dtype=np.float64)
     ub = np.ascontiguousarray(ub, dtype=np.float64)
     pp = np.ascontiguousarray(p, dtype=np.float64)
-    N = ua.shape[0]
-    n = N - 1
-    out_u = np.empty(N)
-    out_t = np.empty(N)
-    out_q = np.zeros(n, dtype=np.complex128)
-    info = np.zeros(9)
-    locate_entry(funcs.rhs, funcs.jac, bool(funcs.has_jac), int(kind), ua, ub, pp, int(param_index),
-                 settings_vector(settings), out_u, out_t, out_q, info)
+    n = ua.shape[0] - 1
+    out = locate_out(n)
+    locate_entry(funcs.rhs, funcs.jac, bool(funcs.has_jac), int(param_index), pp, int(kind), ua, ub,
+                 eq_settings(settings), out)
+    out_u, out_t, out_q, info = out
     kf = _KIND[int(info[4])] if int(info[4]) in _KIND else _KIND[int(kind)]
     x = out_u[:n].copy()
     pl = pp.copy()
@@ -98,17 +97,11 @@ def continue_equilibrium(funcs, x0, p, param_index, settings: ContinuationSettin
     n = x0.shape[0]
     N = n + 1
     cap = int(settings.max_points) + 2
-    pts = np.zeros((cap, N))
-    tans = np.zeros((cap, N))
-    eig = np.zeros((cap, n), dtype=np.complex128)
-    stab = np.zeros(cap, dtype=np.int64)
-    tests = np.zeros((cap, 3))
-    events = np.zeros((3 * cap, 2), dtype=np.int64)
+    out = branch_out(cap, n)
+    pts, tans, eig, stab, tests, events = out
     t0 = np.zeros(N) if tangent is None else np.ascontiguousarray(tangent, dtype=np.float64)
-    st = settings_vector(settings)
     m, n_ev, status, fails, note = continue_entry(
-        funcs.rhs, funcs.jac, bool(funcs.has_jac), x0, pp, int(param_index), t0, st,
-        pts, tans, eig, stab, tests, events,
+        funcs.rhs, funcs.jac, bool(funcs.has_jac), int(param_index), pp, x0, t0, eq_settings(settings), out,
     )
     if status == BranchStatus.START_FAILED and note == NOTE_START_SINGULAR and tangent is not None:
         # e.g. started exactly on a branch point: [DH; t^T] is singular there; start ds further on

@@ -1,6 +1,6 @@
-"""Location of a special point bracketed by two branch points: Illinois regula falsi along the curve
-(points corrected onto the curve orthogonally to the secant), then Newton on the extended system
-(:func:`krit_cli.numerics.equilibria.detect.extended_newton`) to ``locate_tol``."""
+"""Location of a special point bracketed by two branch points ua, ub: Illinois regula falsi along the
+curve (points corrected onto the curve orthogonally to the secant), then Newton on the extended system
+(:func:`krit_cli.numerics.equilibria.detect.extended_newton`) to ``locate_tol`` (Govaerts 2000, ch. 3-4)."""
 
 from __future__ import annotations
 
@@ -9,51 +9,50 @@ from numba import njit, types
 
 from ..core.derivatives import jacobian
 from ..core.linalg import inf_norm, lu_det, lu_factor, lu_solve
-from ..core.signatures import C128_1D, F64_1D, F64_2D, JAC_TYPE, RHS_TYPE
-from .common import S_LOCTOL, S_MAXIT, S_TOL, S_WEIGHT
+from ..core.signatures import F64_1D, F64_2D, JAC_TYPE, RHS_TYPE
+from .common import LOCATE_OUT_TYPE, SETTINGS_TYPE, EqProblem
 from .detect import extended_newton
-from .steps import _DH, _corrector, _dotw, _eig_tests, _tangent
+from .steps import _DH, _corrector, _dotw, _eig_tests, _tangent, eq_work
 
 
 @njit(cache=True)
-def _curve_test(kind, rhs, jac, has_jac, s, ua, ub, sec, n, k, p, w2, tol, max_it, u, t):
+def _unit_secant(ua, ub, w2):
+    """(ub - ua) / |ub - ua|_W."""
+    sec = ub - ua
+    sec /= np.sqrt(_dotw(sec, sec, w2))
+    return sec
+
+
+@njit(cache=True)
+def _curve_test(kind, prob, s, ua, ub, sec, w2, tol, max_it, u, t):
     """Point u(s) on the curve near ua + s (ub - ua) (corrected orthogonally to ``sec``), its tangent t
-    and the test function of ``kind`` there. Returns (ok, value, kappa)."""
-    N = n + 1
-    x = np.empty(n)
-    A = np.empty((n, n))
-    fp = np.empty(n)
-    fm = np.empty(n)
-    D = np.empty((n, N))
-    M = np.empty((N, N))
-    piv = np.empty(N, dtype=np.int64)
-    h = np.empty(n)
-    b1 = np.empty(N)
-    b2 = np.empty(N)
+    and the test function of ``kind`` there (LP t_lambda, BP det [DH; t^T W], HB hopf_test).
+    Returns (ok, value, kappa)."""
+    n = ua.shape[0] - 1
+    w = eq_work(n, prob.p0)
     v = sec.copy()
-    for j in range(N):
+    for j in range(n + 1):
         u[j] = ua[j] + s * (ub[j] - ua[j])
-    code, _ = _corrector(rhs, jac, has_jac, u, v, n, k, x, p, w2, tol, max_it, A, fp, fm, D, M, piv, h, b1, b2)
+    code, _ = _corrector(prob, u, v, w, w2, tol, max_it)
     if code != 0:
         return False, 0.0, 0.0
-    _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D)
-    ok, bp = _tangent(D, sec, w2, t, M, piv)
+    _DH(prob, u, w.x, w.p, w.A, w.fp, w.fm, w.D)
+    ok, bp = _tangent(w.D, w.M, w.piv, sec, w2, t)
     if not ok:
         return False, 0.0, 0.0
     if kind == 1:
         return True, t[n], 0.0
     if kind == 2:
         return True, bp, 0.0
-    ev = np.empty(n, dtype=np.complex128)
-    Ac = np.empty((n, n))
-    _, g, kappa = _eig_tests(D, n, ev, Ac)
+    _, g, kappa = _eig_tests(w.D, w.Ac, w.evbuf)
     return True, g, kappa
 
 
 @njit(cache=True)
-def _illinois(kind, rhs, jac, has_jac, ua, ub, sec, k, p, w2, tol, max_it, loc_tol, ga, gb, u, t):
+def _illinois(kind, prob, ua, ub, sec, st, max_it, ga, gb, u, t):
     """Stage 1: Illinois regula falsi on s in [0, 1] for the zero of the test function, each
-    trial point corrected onto the curve orthogonally to the secant ``sec`` (:func:`_curve_test`).
+    trial point corrected onto the curve orthogonally to the secant ``sec`` (:func:`_curve_test`);
+    stops when lambda moves by <= 0.01 loc_tol max(1, |lambda|).
     Returns (lambda, kappa, iterations, converged); u, t hold the last point and tangent."""
     n = ua.shape[0] - 1
     lo, glo, hi, ghi = 0.0, ga, 1.0, gb
@@ -70,11 +69,11 @@ def _illinois(kind, rhs, jac, has_jac, ua, ub, sec, k, p, w2, tol, max_it, loc_t
         s = (lo * ghi - hi * glo) / (ghi - glo)
         if not (lo < s < hi):
             s = 0.5 * (lo + hi)
-        ok, g, kappa = _curve_test(kind, rhs, jac, has_jac, s, ua, ub, sec, n, k, p, w2, tol, max_it, u, t)
+        ok, g, kappa = _curve_test(kind, prob, s, ua, ub, sec, st.w2, st.tol, max_it, u, t)
         if not ok:
             break
         lam = u[n]
-        if g == 0.0 or abs(lam - lam_prev) <= 0.01 * loc_tol * max(1.0, abs(lam)) or hi - lo < 1e-15:
+        if g == 0.0 or abs(lam - lam_prev) <= 0.01 * st.loc_tol * max(1.0, abs(lam)) or hi - lo < 1e-15:
             sec_conv = True
             break
         lam_prev = lam
@@ -92,7 +91,7 @@ def _illinois(kind, rhs, jac, has_jac, ua, ub, sec, k, p, w2, tol, max_it, loc_t
 
 
 @njit(cache=True)
-def _refine_lp(rhs, jac, has_jac, u, t, k, p0, loc_tol):
+def _refine_lp(prob, u, t, loc_tol):
     """Stage 2 at a fold: Newton on (F, A v, <c, v> - 1) from the null vector guess v = t_x
     (:func:`krit_cli.numerics.equilibria.detect.extended_newton`, kind 1). Returns (conv, it, z)."""
     n = u.shape[0] - 1
@@ -108,31 +107,28 @@ def _refine_lp(rhs, jac, has_jac, u, t, k, p0, loc_tol):
         z[j] = u[j]
     for i in range(n):
         z[N + i] = t[i]
-    conv2, _, it2 = extended_newton(1, rhs, jac, has_jac, z, n, k, p0, cr, cr, loc_tol, 30)
+    conv2, _, it2 = extended_newton(1, prob, z, cr, cr, loc_tol, 30)
     return conv2, it2, z
 
 
 @njit(cache=True)
-def _refine_bp(rhs, jac, has_jac, u, t, k, x, p, A, w2, p0, loc_tol):
+def _refine_bp(prob, u, t, w2, loc_tol):
     """Stage 2 at a branch point: the left null vector psi of DH (first n entries of the left null
     vector of [DH; t^T W], two inverse iterations), then Newton on the BP extended system (kind 2)."""
     n = u.shape[0] - 1
     N = n + 1
-    D = np.empty((n, N))
-    fp = np.empty(n)
-    fm = np.empty(n)
-    _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D)
+    w = eq_work(n, prob.p0)
+    _DH(prob, u, w.x, w.p, w.A, w.fp, w.fm, w.D)
     MT = np.empty((N, N))
     for i in range(n):
         for j in range(N):
-            MT[j, i] = D[i, j]
+            MT[j, i] = w.D[i, j]
     for j in range(N):
         MT[j, n] = t[j] * (w2 if j == n else 1.0)
-    piv = np.empty(N, dtype=np.int64)
     y = np.ones(N)
-    if lu_factor(MT, piv) != 0:
+    if lu_factor(MT, w.piv) != 0:
         for _ in range(2):
-            lu_solve(MT, piv, y)
+            lu_solve(MT, w.piv, y)
             ny = np.sqrt(np.sum(y * y))
             y /= ny
     z = np.empty(2 * n + 2)
@@ -143,15 +139,15 @@ def _refine_bp(rhs, jac, has_jac, u, t, k, x, p, A, w2, p0, loc_tol):
     for i in range(n):
         z[N + 1 + i] = y[i] / ny
     dummy = np.empty(n)
-    conv2, _, it2 = extended_newton(2, rhs, jac, has_jac, z, n, k, p0, dummy, dummy, loc_tol, 30)
+    conv2, _, it2 = extended_newton(2, prob, z, dummy, dummy, loc_tol, 30)
     return conv2, it2, z
 
 
 @njit(cache=True)
-def _refine_hb(rhs, jac, has_jac, u, k, A, kappa, p0, loc_tol, out_q, info):
+def _refine_hb(prob, u, A, kappa, loc_tol, out):
     """Stage 2 at a Hopf point (kappa = omega^2 > 0; else a neutral saddle, kind 4): the
     eigenvector q of A for i omega, then Newton on (F, A q - i omega q, normalisation) (kind 3);
-    out_q and info[3] = omega. Returns (conv, it, z, kind found)."""
+    out.q and out.info[3] = omega. Returns (conv, it, z, kind found)."""
     n = u.shape[0] - 1
     N = n + 1
     if kappa <= 0.0:
@@ -160,12 +156,12 @@ def _refine_hb(rhs, jac, has_jac, u, k, A, kappa, p0, loc_tol, out_q, info):
     for i in range(n):
         for j in range(n):
             Ac[i, j] = A[i, j] + 0.0j
-    w, V = np.linalg.eig(Ac)
+    ew, V = np.linalg.eig(Ac)
     om = np.sqrt(kappa)
     best = 0
     bd = np.inf
     for i in range(n):
-        d = abs(w[i] - 1j * om)
+        d = abs(ew[i] - 1j * om)
         if d < bd:
             bd = d
             best = i
@@ -177,79 +173,96 @@ def _refine_hb(rhs, jac, has_jac, u, k, A, kappa, p0, loc_tol, out_q, info):
     z = np.empty(3 * n + 2)
     for j in range(N):
         z[j] = u[j]
-    z[N] = w[best].imag
+    z[N] = ew[best].imag
     for i in range(n):
         z[N + 1 + i] = cr[i]
         z[2 * n + 2 + i] = ci[i]
-    conv2, _, it2 = extended_newton(3, rhs, jac, has_jac, z, n, k, p0, cr, ci, loc_tol, 30)
+    conv2, _, it2 = extended_newton(3, prob, z, cr, ci, loc_tol, 30)
     if conv2 and z[N] != 0.0:
-        info[3] = abs(z[N])
+        out.info[3] = abs(z[N])
         for i in range(n):
-            out_q[i] = z[N + 1 + i] + 1j * z[2 * n + 2 + i]
+            out.q[i] = z[N + 1 + i] + 1j * z[2 * n + 2 + i]
         if z[N] < 0.0:
             for i in range(n):
-                out_q[i] = np.conj(out_q[i])
+                out.q[i] = np.conj(out.q[i])
     else:
         conv2 = False
-        info[3] = om
+        out.info[3] = om
         for i in range(n):
-            out_q[i] = q[i]
+            out.q[i] = q[i]
     return conv2, it2, z, 3
 
 
 @njit(cache=True)
-def _final_tests(kind, rhs, jac, has_jac, ua, ub, k, p, A, w2, t, out_u, out_t, info):
-    """Residual ||F|| (info[2]) and test value (info[1]) at the final point out_u, with its
-    tangent in out_t (at a BP the stage-1 tangent is kept: the tangent is not unique there)."""
+def _final_tests(kind, prob, ua, ub, w2, t, out):
+    """Residual ||F|| (info[2]) and test value (info[1]) at the final point out.u, with its
+    tangent in out.t (at a BP the stage-1 tangent is kept: the tangent is not unique there)."""
     n = ua.shape[0] - 1
     N = n + 1
-    sec = np.empty(N)
-    for j in range(N):
-        sec[j] = ub[j] - ua[j]
-    ns = np.sqrt(_dotw(sec, sec, w2))
-    for j in range(N):
-        sec[j] /= ns
-    x = out_u[:n].copy()
-    p[k] = out_u[n]
+    sec = _unit_secant(ua, ub, w2)
+    w = eq_work(n, prob.p0)
+    for i in range(n):
+        w.x[i] = out.u[i]
+    w.p[prob.k] = out.u[n]
     f = np.empty(n)
-    rhs(x, p, f)
-    info[2] = inf_norm(f)
-    D = np.empty((n, N))
-    fp = np.empty(n)
-    fm = np.empty(n)
-    _DH(rhs, jac, has_jac, out_u, n, k, x, p, A, fp, fm, D)
-    M = np.empty((N, N))
-    piv = np.empty(N, dtype=np.int64)
+    prob.rhs(w.x, w.p, f)
+    out.info[2] = inf_norm(f)
+    _DH(prob, out.u, w.x, w.p, w.A, w.fp, w.fm, w.D)
     if kind == 2:
         # test = det [DH; t^T W] with the stage-1 tangent
         for i in range(n):
             for j in range(N):
-                M[i, j] = D[i, j]
+                w.M[i, j] = w.D[i, j]
         for j in range(N):
-            M[n, j] = out_t[j] * (w2 if j == n else 1.0)
-        info[1] = lu_det(M, lu_factor(M, piv))
+            w.M[n, j] = out.t[j] * (w2 if j == n else 1.0)
+        out.info[1] = lu_det(w.M, lu_factor(w.M, w.piv))
     else:
-        ok, bpv = _tangent(D, sec, w2, t, M, piv)
+        ok, _ = _tangent(w.D, w.M, w.piv, sec, w2, t)
         if ok:
             for j in range(N):
-                out_t[j] = t[j]
+                out.t[j] = t[j]
         if kind == 1:
-            info[1] = out_t[n]
+            out.info[1] = out.t[n]
         else:
-            ev = np.empty(n, dtype=np.complex128)
-            Ac2 = np.empty((n, n))
-            _, g, _ = _eig_tests(D, n, ev, Ac2)
-            info[1] = g
+            _, g, _ = _eig_tests(w.D, w.Ac, w.evbuf)
+            out.info[1] = g
 
 
 @njit(cache=True)
-def locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q, info):
+def _refine(kind, prob, ua, ub, u, t, kappa, st, out):
+    """Stage 2: Newton on the extended system of ``kind`` from the stage-1 point u (tangent t),
+    accepted into out.u only within the bracket's reach |z - u|_W <= |ub - ua|_W.
+    Returns (converged, iterations, kind found: 3 HB or 4 NS for kind 3)."""
+    n = u.shape[0] - 1
+    kind_found = kind
+    if kind == 1:
+        conv2, it2, z = _refine_lp(prob, u, t, st.loc_tol)
+    elif kind == 2:
+        conv2, it2, z = _refine_bp(prob, u, t, st.w2, st.loc_tol)
+    else:
+        A = np.empty((n, n))
+        p = prob.p0.copy()
+        p[prob.k] = u[n]
+        jacobian(prob.rhs, prob.jac, prob.has_jac, u[:n].copy(), p, A)
+        conv2, it2, z, kind_found = _refine_hb(prob, u, A, kappa, st.loc_tol, out)
+    if conv2:
+        d = z[: n + 1] - out.u
+        span = np.sqrt(_dotw(ub - ua, ub - ua, st.w2))
+        if np.sqrt(_dotw(d, d, st.w2)) <= span + 1e-8 and np.isfinite(z[n]):
+            out.u[:] = z[: n + 1]
+        else:
+            conv2 = False
+    return conv2, it2, kind_found
+
+
+@njit(cache=True)
+def locate_core(prob, kind, ua, ub, st, out):
     """Locate a zero of test function ``kind`` (1 LP, 2 BP, 3 HB) between curve points ua, ub.
 
     Stage 1: Illinois regula falsi on s in [0, 1] (:func:`_illinois`). Stage 2: Newton on the
-    extended system (:func:`_refine_lp`, :func:`_refine_bp`, :func:`_refine_hb`), accepted only
-    within the bracket's reach. info: [located, test value, residual ||F||, omega, kind found
-    (3 HB / 4 NS), stage-1 iterations, stage-2 iterations, stage-1 parameter, stage-2 converged].
+    extended system (:func:`_refine`). ``out`` (LocateOut): the point u, tangent t, Hopf
+    eigenvector q and info = [located, test value, residual ||F||, omega, kind found (3 HB / 4 NS),
+    stage-1 iterations, stage-2 iterations, stage-1 parameter, stage-2 converged].
 
     References
     ----------
@@ -257,76 +270,41 @@ def locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q,
     """
     n = ua.shape[0] - 1
     N = n + 1
-    tol = st[S_TOL]
-    loc_tol = st[S_LOCTOL]
-    w2 = st[S_WEIGHT] ** 2
-    max_it = max(int(st[S_MAXIT]), 10)
-    p = p0.copy()
-    sec = np.empty(N)
-    for j in range(N):
-        sec[j] = ub[j] - ua[j]
-    ns = np.sqrt(_dotw(sec, sec, w2))
-    for j in range(N):
-        sec[j] /= ns
+    max_it = max(st.max_it, 10)
+    sec = _unit_secant(ua, ub, st.w2)
     u = np.empty(N)
     t = np.empty(N)
-    for j in range(9):
-        info[j] = 0.0
-    ok_a, ga, _ = _curve_test(kind, rhs, jac, has_jac, 0.0, ua, ub, sec, n, k, p, w2, tol, max_it, u, t)
-    ok_b, gb, _ = _curve_test(kind, rhs, jac, has_jac, 1.0, ua, ub, sec, n, k, p, w2, tol, max_it, u, t)
+    out.info[:] = 0.0
+    ok_a, ga, _ = _curve_test(kind, prob, 0.0, ua, ub, sec, st.w2, st.tol, max_it, u, t)
+    ok_b, gb, _ = _curve_test(kind, prob, 1.0, ua, ub, sec, st.w2, st.tol, max_it, u, t)
     if not (ok_a and ok_b) or ga * gb > 0.0:
-        for j in range(N):
-            out_u[j] = ua[j]
-            out_t[j] = t[j]
-        info[1] = ga
+        out.u[:] = ua
+        out.t[:] = t
+        out.info[1] = ga
         return
-    lam, kappa, it1, sec_conv = _illinois(kind, rhs, jac, has_jac, ua, ub, sec, k, p, w2, tol, max_it, loc_tol,
-                                          ga, gb, u, t)
-    for j in range(N):
-        out_u[j] = u[j]
-        out_t[j] = t[j]
-    info[5] = it1
-    info[7] = lam
-    kind_found = kind
-    # stage 2: extended system
-    A = np.empty((n, n))
-    x = u[:n].copy()
-    p[k] = u[n]
-    jacobian(rhs, jac, has_jac, x, p, A)
-    if kind == 1:
-        conv2, it2, z = _refine_lp(rhs, jac, has_jac, u, t, k, p0, loc_tol)
-    elif kind == 2:
-        conv2, it2, z = _refine_bp(rhs, jac, has_jac, u, t, k, x, p, A, w2, p0, loc_tol)
-    else:
-        conv2, it2, z, kind_found = _refine_hb(rhs, jac, has_jac, u, k, A, kappa, p0, loc_tol, out_q, info)
-    if conv2:
-        # accept only if the refined point stays within the bracket's reach
-        zu = z[:N].copy()
-        for j in range(N):
-            sec[j] = zu[j] - out_u[j]
-        span = np.sqrt(_dotw(ub - ua, ub - ua, w2))
-        if np.sqrt(_dotw(sec, sec, w2)) <= span + 1e-8 and np.isfinite(zu[n]):
-            for j in range(N):
-                out_u[j] = zu[j]
-        else:
-            conv2 = False
-    info[6] = it2
-    info[8] = 1.0 if conv2 else 0.0
-    _final_tests(kind, rhs, jac, has_jac, ua, ub, k, p, A, w2, t, out_u, out_t, info)
-    info[4] = kind_found
-    info[0] = 1.0 if (conv2 or sec_conv) and info[2] <= max(10.0 * tol, 1e-8) else 0.0
+    lam, kappa, it1, sec_conv = _illinois(kind, prob, ua, ub, sec, st, max_it, ga, gb, u, t)
+    out.u[:] = u
+    out.t[:] = t
+    out.info[5] = it1
+    out.info[7] = lam
+    conv2, it2, kind_found = _refine(kind, prob, ua, ub, u, t, kappa, st, out)
+    out.info[6] = it2
+    out.info[8] = 1.0 if conv2 else 0.0
+    _final_tests(kind, prob, ua, ub, st.w2, t, out)
+    out.info[4] = kind_found
+    out.info[0] = 1.0 if (conv2 or sec_conv) and out.info[2] <= max(10.0 * st.tol, 1e-8) else 0.0
 
 
 @njit(
     types.void(
-        RHS_TYPE, JAC_TYPE, types.boolean, types.int64, F64_1D, F64_1D, F64_1D, types.int64, F64_1D,
-        F64_1D, F64_1D, C128_1D, F64_1D,
+        RHS_TYPE, JAC_TYPE, types.boolean, types.int64, F64_1D, types.int64, F64_1D, F64_1D, SETTINGS_TYPE,
+        LOCATE_OUT_TYPE,
     ),
     cache=True,
 )
-def locate_entry(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q, info):
-    """Python-callable :func:`locate_core` (explicit signature, cached)."""
-    locate_core(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q, info)
+def locate_entry(rhs, jac, has_jac, k, p0, kind, ua, ub, st, out):
+    """Python-callable :func:`locate_core` (explicit signature, cached) on EqProblem(rhs, jac, has_jac, k, p0)."""
+    locate_core(EqProblem(rhs, jac, has_jac, k, p0), kind, ua, ub, st, out)
 
 
 @njit(
@@ -334,17 +312,14 @@ def locate_entry(rhs, jac, has_jac, kind, ua, ub, p0, k, st, out_u, out_t, out_q
     cache=True,
 )
 def augmented_jacobian_entry(rhs, jac, has_jac, u, p0, k, D):
-    """D = [A | F_lambda] at u = (x, lambda) (Python-callable, cached)."""
-    n = u.shape[0] - 1
-    p = p0.copy()
-    x = np.empty(n)
-    A = np.empty((n, n))
-    fp = np.empty(n)
-    fm = np.empty(n)
-    _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D)
+    """D = DH(u) = [A | F_lambda] at u = (x, lambda) (Python-callable, cached)."""
+    w = eq_work(u.shape[0] - 1, p0)
+    _DH(EqProblem(rhs, jac, has_jac, k, p0), u, w.x, w.p, w.A, w.fp, w.fm, w.D)
+    D[:, :] = w.D
 
 
 def _fx(funcs, x, p):
+    """F_x at (x, p) in Python (central differences when the model has no analytic Jacobian)."""
     from ..core.derivatives import jacobian_entry
 
     n = len(x)

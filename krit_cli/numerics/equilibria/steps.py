@@ -1,8 +1,11 @@
-"""Named steps of one pseudo-arclength step on H(u) = 0, u = (x, lambda): H and DH, the unit tangent
-(Keller 1977), the Moore-Penrose corrector (Allgower & Georg 2003, sec. 5.2; MATCONT), the eigenvalue
-test functions, the check for eigenvalue crossings the tests miss, detection of sign changes, storage."""
+"""Named steps of one pseudo-arclength step on H(u) = 0, u = (x, lambda), each on the records of
+:mod:`.common` and the work arrays :class:`EqWork`: H and DH, the unit tangent (Keller 1977), the
+Moore-Penrose corrector (Allgower & Georg 2003, sec. 5.2; MATCONT), the eigenvalue test functions,
+the check for eigenvalue crossings the tests miss, detection of sign changes, storage of a point."""
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -13,8 +16,40 @@ from ..core.stability import default_stability_tol, stability_class
 from .detect import hopf_test, param_column
 
 
+class EqWork(NamedTuple):
+    """Work arrays of one branch (n states, N = n + 1 unknowns u = (x, lambda)): x, p (a copy of
+    the parameters, p[k] = lambda), A = F_x, F(x +- h), D = DH (n, N), the bordered M (N, N) with
+    pivots, the residual h = H(u), two N-vectors b1, b2, the eigenvalue buffer and a copy of A."""
+
+    x: np.ndarray
+    p: np.ndarray
+    A: np.ndarray
+    fp: np.ndarray
+    fm: np.ndarray
+    D: np.ndarray
+    M: np.ndarray
+    piv: np.ndarray
+    h: np.ndarray
+    b1: np.ndarray
+    b2: np.ndarray
+    evbuf: np.ndarray
+    Ac: np.ndarray
+
+
 @njit(cache=True)
+def eq_work(n, p0):
+    """Allocate an :class:`EqWork` for n states (p a copy of p0)."""
+    N = n + 1
+    return EqWork(
+        np.empty(n), p0.copy(), np.empty((n, n)), np.empty(n), np.empty(n), np.empty((n, N)),
+        np.empty((N, N)), np.empty(N, dtype=np.int64), np.empty(n), np.empty(N), np.empty(N),
+        np.empty(n, dtype=np.complex128), np.empty((n, n)),
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
 def _dotw(a, b, w2):
+    """<a, b>_W = a_x . b_x + w2 a_lambda b_lambda (the arclength inner product)."""
     n = a.shape[0] - 1
     s = 0.0
     for i in range(n):
@@ -22,31 +57,35 @@ def _dotw(a, b, w2):
     return s + w2 * a[n] * b[n]
 
 
-@njit(cache=True)
-def _H(rhs, u, n, k, x, p, out):
+@njit(cache=True, inline="always")
+def _H(prob, u, x, p, h):
+    """h = H(u) = F(x, p[k] = lambda) (x, p: work copies)."""
+    n = x.shape[0]
     for i in range(n):
         x[i] = u[i]
-    p[k] = u[n]
-    rhs(x, p, out)
+    p[prob.k] = u[n]
+    prob.rhs(x, p, h)
 
 
-@njit(cache=True)
-def _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D):
-    """D = [A | F_lambda] at u (A analytic or central differences, F_lambda central differences)."""
+@njit(cache=True, inline="always")
+def _DH(prob, u, x, p, A, fp, fm, D):
+    """D = DH(u) = [A | F_lambda] (A analytic or central differences, F_lambda central differences;
+    x, p, A, fp, fm: work arrays)."""
+    n = x.shape[0]
     for i in range(n):
         x[i] = u[i]
-    p[k] = u[n]
-    jacobian(rhs, jac, has_jac, x, p, A)
-    param_column(rhs, x, p, k, fp, fm)
+    p[prob.k] = u[n]
+    jacobian(prob.rhs, prob.jac, prob.has_jac, x, p, A)
+    param_column(prob.rhs, x, p, prob.k, fp, fm)
     for i in range(n):
         for j in range(n):
             D[i, j] = A[i, j]
         D[i, n] = fp[i]
 
 
-@njit(cache=True)
-def _tangent(D, v, w2, t, M, piv):
-    """Unit tangent t from [D; v^T W] t = e_{n+1} (so v^T W t > 0). Returns (ok, det [D; t^T W])."""
+@njit(cache=True, inline="always")
+def _border(D, M, v, w2):
+    """M = [DH; v^T W] from D = DH."""
     n = D.shape[0]
     for i in range(n):
         for j in range(n + 1):
@@ -54,6 +93,14 @@ def _tangent(D, v, w2, t, M, piv):
     for j in range(n):
         M[n, j] = v[j]
     M[n, n] = w2 * v[n]
+
+
+@njit(cache=True, inline="always")
+def _tangent(D, M, piv, v, w2, t):
+    """Unit tangent t from [DH; v^T W] t = e_{n+1} (so v^T W t > 0), DH in D, M and piv work
+    arrays (Keller 1977). Returns (ok, det [DH; t^T W]), the BP test function."""
+    n = D.shape[0]
+    _border(D, M, v, w2)
     parity = lu_factor(M, piv)
     if parity == 0:
         return False, 0.0
@@ -71,16 +118,21 @@ def _tangent(D, v, w2, t, M, piv):
     return True, dm * nrm
 
 
-@njit(cache=True)
-def _corrector(rhs, jac, has_jac, u, v, n, k, x, p, w2, tol, max_it, A, fp, fm, D, M, piv, h, b1, b2):
-    """Moore-Penrose corrector from u along the refreshed tangent v (both updated in place).
+@njit(cache=True, inline="always")  # inlined: no reference counts on the records per call
+def _corrector(prob, u, v, w, w2, tol, max_it):
+    """Moore-Penrose corrector from u along the refreshed tangent v (both updated in place):
+    with M = [DH(u_i); v_i^T W], u_{i+1} = u_i - M^-1 [H(u_i); 0], v_{i+1} = v_i - M^-1 [DH(u_i) v_i; 0]
+    normalised (Allgower & Georg 2003, sec. 5.2). Converged when ||H||_inf <= tol and the update is
+    below sqrt(tol) (1 + ||u||) (or ||H|| <= 1e-3 tol).
 
     Returns (code, iterations): code 0 converged, 1 not converged, 2 non-finite values.
     """
+    x, p, A, fp, fm, D, M, piv, h, b1, b2 = w.x, w.p, w.A, w.fp, w.fm, w.D, w.M, w.piv, w.h, w.b1, w.b2
+    n = h.shape[0]
     N = n + 1
     dnorm = np.inf
     for it in range(max_it + 1):
-        _H(rhs, u, n, k, x, p, h)
+        _H(prob, u, x, p, h)
         res = inf_norm(h)
         if not np.isfinite(res):
             return 2, it
@@ -88,15 +140,10 @@ def _corrector(rhs, jac, has_jac, u, v, n, k, x, p, w2, tol, max_it, A, fp, fm, 
             return 0, it
         if it == max_it:
             break
-        _DH(rhs, jac, has_jac, u, n, k, x, p, A, fp, fm, D)
+        _DH(prob, u, x, p, A, fp, fm, D)
         if not np.all(np.isfinite(D)):  # NaN/inf in the Jacobian: not a singular matrix, a NONFINITE model
             return 2, it
-        for i in range(n):
-            for j in range(N):
-                M[i, j] = D[i, j]
-        for j in range(n):
-            M[n, j] = v[j]
-        M[n, n] = w2 * v[n]
+        _border(D, M, v, w2)
         if lu_factor(M, piv) == 0:
             return 1, it
         for i in range(n):
@@ -124,8 +171,10 @@ def _corrector(rhs, jac, has_jac, u, v, n, k, x, p, w2, tol, max_it, A, fp, fm, 
 
 
 @njit(cache=True)
-def _eig_tests(D, n, ev, Ac):
-    """Eigenvalues of A = D[:, :n] into ev (Ac: real n x n work array); returns (stability code, hopf test, kappa)."""
+def _eig_tests(D, Ac, ev):
+    """Eigenvalues of A = D[:, :n] into ev (Ac: a real n x n work array); returns (stability code,
+    Hopf test, kappa) (test functions of :func:`krit_cli.numerics.equilibria.detect.hopf_test`)."""
+    n = D.shape[0]
     for i in range(n):
         for j in range(n):
             Ac[i, j] = D[i, j]
@@ -144,14 +193,15 @@ def _n_right_of(ev, level):
     return c
 
 
-@njit(cache=True)
-def _crossings_missed(tests, eig, a, b):
+@njit(cache=True, inline="always")  # inlined: no reference counts on the records per call
+def _crossings_missed(out, a, b):
     """True when the eigenvalues crossing the imaginary axis between points a and b are more
     than the sign changes of the test functions account for (a real eigenvalue per LP or BP
     change, a pair per Hopf change): e.g. two Hopf pairs in one step leave the Hopf test's sign
     unchanged. The step is then refined. A crossing counts only when an eigenvalue passes the
     whole band |Re| <= tol (numerics.stability's tolerance) between a and b, so that neutral
     eigenvalues and slow crossings inside the band do not refine steps."""
+    eig, tests = out.eig, out.tests
     tol = max(default_stability_tol(eig[a]), default_stability_tol(eig[b]))
     jump = min(abs(_n_right_of(eig[b], tol) - _n_right_of(eig[a], tol)),
                abs(_n_right_of(eig[b], -tol) - _n_right_of(eig[a], -tol)))
@@ -165,35 +215,41 @@ def _crossings_missed(tests, eig, a, b):
     return jump > seen
 
 
-@njit(cache=True)
-def _detect(tests, a, b, det_lp, det_bp, det_hb, events, n_ev):
-    """Record sign changes of the test functions between points a and b; returns new n_ev."""
+@njit(cache=True, inline="always")  # inlined: no reference counts on the records per call
+def _detect(out, a, b, st, n_ev):
+    """Record in out.events the sign changes of the watched test functions between points a and b
+    (an LP only when the BP test keeps its sign); returns the new event count."""
+    tests, events = out.tests, out.events
     cap = events.shape[0]
     bp_change = tests[a, 1] * tests[b, 1] < 0.0
-    if det_bp and bp_change and n_ev < cap:
+    if st.detect_bp and bp_change and n_ev < cap:
         events[n_ev, 0] = 2
         events[n_ev, 1] = a
         n_ev += 1
-    if det_lp and (not bp_change) and tests[a, 0] * tests[b, 0] < 0.0 and n_ev < cap:
+    if st.detect_lp and (not bp_change) and tests[a, 0] * tests[b, 0] < 0.0 and n_ev < cap:
         events[n_ev, 0] = 1
         events[n_ev, 1] = a
         n_ev += 1
-    if det_hb and tests[a, 2] * tests[b, 2] < 0.0 and n_ev < cap:
+    if st.detect_hb and tests[a, 2] * tests[b, 2] < 0.0 and n_ev < cap:
         events[n_ev, 0] = 3
         events[n_ev, 1] = a
         n_ev += 1
     return n_ev
 
 
-@njit(cache=True)
-def _store(m, u, t, bp, D, n, pts, tans, eig, stab, tests, evbuf, Ac):
+@njit(cache=True, inline="always")  # inlined: no reference counts on the records per call
+def _store(m, u, t, bp, w, out):
+    """Row m of ``out``: u, t, the eigenvalues of A (from w.D), stability and the test functions
+    (LP = t_lambda, BP = det [DH; t^T W] = ``bp``, HB)."""
+    pts, tans, eig, tests, ev = out.pts, out.tans, out.eig, out.tests, w.evbuf
+    n = ev.shape[0]
     for j in range(n + 1):
         pts[m, j] = u[j]
         tans[m, j] = t[j]
-    code, g, _ = _eig_tests(D, n, evbuf, Ac)
+    code, g, _ = _eig_tests(w.D, w.Ac, ev)
     for i in range(n):
-        eig[m, i] = evbuf[i]
-    stab[m] = code
+        eig[m, i] = ev[i]
+    out.stab[m] = code
     tests[m, 0] = t[n]
     tests[m, 1] = bp
     tests[m, 2] = g
