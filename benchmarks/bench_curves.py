@@ -36,7 +36,7 @@ from krit_cli.numerics.curves.continuation import (  # noqa: E402
     continue_fold_curve,
     continue_hopf_curve,
 )
-from krit_cli.numerics.equilibria.continuation import continue_equilibrium  # noqa: E402
+from krit_cli.numerics.equilibria import continue_equilibrium  # noqa: E402
 
 
 def best(fn, repeat):

@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 from krit_cli.models import get_model  # noqa: E402
 from krit_cli.numerics.core.newton import newton_equilibrium  # noqa: E402
 from krit_cli.numerics.core.results import ContinuationSettings  # noqa: E402
-from krit_cli.numerics.equilibria.continuation import continue_equilibrium  # noqa: E402
+from krit_cli.numerics.equilibria import continue_equilibrium  # noqa: E402
 from krit_cli.numerics.recovery.descent import DescentSettings, descend  # noqa: E402
 from krit_cli.numerics.recovery.objective import compile_objective, energy_expression  # noqa: E402
 

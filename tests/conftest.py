@@ -12,9 +12,9 @@ ROOT = Path(__file__).resolve().parents[1]
 STUDIES = ROOT / "studies"
 EXAMPLES = ROOT / "examples"
 
-HAVE_CONTINUATION = importlib.util.find_spec("krit_cli.numerics.equilibria.continuation") is not None
+HAVE_CONTINUATION = importlib.util.find_spec("krit_cli.numerics.equilibria.driver") is not None
 needs_continuation = pytest.mark.skipif(
-    not HAVE_CONTINUATION, reason="krit_cli.numerics.equilibria.continuation (continuation core) not available yet"
+    not HAVE_CONTINUATION, reason="krit_cli.numerics.equilibria.driver (continuation core) not available yet"
 )
 
 

@@ -408,7 +408,7 @@ def test_spin_enumeration_is_complete_along_the_roll_yaw_curves(spins25):
     """Second method: krit continuation in cm0 (which enters only the pitch balance) traces the
     roll/yaw-balance curves through the spins, folds included; every crossing of the nominal cm0
     with |p_w b/2V| > 0.005 and |beta| < 30 deg is one of the six spins."""
-    from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+    from krit_cli.numerics.equilibria import continue_equilibrium
     from krit_cli.numerics.core.results import ContinuationSettings
 
     found, p = spins25

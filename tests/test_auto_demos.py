@@ -24,7 +24,7 @@ from scipy.optimize import brentq
 
 from krit_cli.models import get_model
 from krit_cli.numerics.core.results import ContinuationSettings, SpecialKind
-from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+from krit_cli.numerics.equilibria import continue_equilibrium
 
 TOL = 1e-8  # relative, on located parameters and states
 

@@ -7,7 +7,7 @@ from numba import njit
 from krit_cli.numerics.equilibria.detect import bilinear, first_lyapunov, hopf_test
 from krit_cli.numerics.core.stability import classify as stability_class
 from krit_cli.numerics.core.derivatives import missing_jacobian
-from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+from krit_cli.numerics.equilibria import continue_equilibrium
 from krit_cli.numerics.core.results import BranchStatus, ContinuationSettings, SpecialKind, Stability
 from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
 

@@ -23,7 +23,7 @@ from conftest import STUDIES
 from krit_cli.models import get_model
 from krit_cli.numerics.core.newton import newton_equilibrium
 from krit_cli.numerics.core.results import ContinuationSettings, SpecialKind
-from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+from krit_cli.numerics.equilibria import continue_equilibrium
 
 GAIN_POINTS = (0.2, 1.0, 1.4, 1.8)  # K_beta of figures 10-13, K_omega = 9
 

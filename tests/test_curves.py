@@ -388,7 +388,7 @@ def test_second_process_hits_the_cache():
         """
         import json, numpy as np
         from krit_cli.models import get_model
-        from krit_cli.numerics.curves import kernels as curves_core
+        from krit_cli.numerics.curves import kernel as curves_core
         from krit_cli.numerics.curves.continuation import continue_fold_curve, CurveSettings
         f = get_model("ab_reaction").funcs
         c = continue_fold_curve(f, [2/3, 3.0], [2*np.exp(-3), 13.5, 2.0], 0, 1, CurveSettings(max_points=5))

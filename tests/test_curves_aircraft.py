@@ -16,7 +16,7 @@ from krit_cli.models import get_model
 from krit_cli.numerics.curves.continuation import CurveSettings, continue_hopf_curve
 from krit_cli.numerics.core.results import BranchStatus, ContinuationSettings, SpecialKind
 
-equilibria = pytest.importorskip("krit_cli.numerics.equilibria.continuation")
+equilibria = pytest.importorskip("krit_cli.numerics.equilibria")
 
 
 @pytest.fixture(scope="module")

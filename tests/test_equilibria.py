@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 
 from krit_cli.models import get_model
 from krit_cli.numerics.core.derivatives import missing_jacobian
-from krit_cli.numerics.equilibria.continuation import continue_equilibrium, continue_with_branch_switching
+from krit_cli.numerics.equilibria import continue_equilibrium, continue_with_branch_switching
 from krit_cli.numerics.core.results import BranchStatus, ContinuationSettings, SpecialKind, Stability
 from krit_cli.numerics.core.signatures import RHS_SIG, ModelFunctions
 
@@ -313,7 +313,7 @@ def test_loop_between_two_branch_points_is_traced_once():
 
 
 def test_start_exactly_on_branch_point_with_tangent():
-    from krit_cli.numerics.equilibria.continuation import branch_directions
+    from krit_cli.numerics.equilibria import branch_directions
 
     m = get_model("pitchfork")
     s = ContinuationSettings(param_min=-1.0, param_max=1.0)
@@ -338,9 +338,9 @@ def test_second_process_loads_entries_from_cache():
     continue_equilibrium(m.funcs, [0.0, 0.0], m.param_vector({"p1": 0.0}), 0,
                          ContinuationSettings(param_min=0.0, param_max=0.2, ds_max=0.05))
     code = (
-        "from krit_cli.numerics.equilibria import continuation as e, detect as b\n"
+        "from krit_cli.numerics.equilibria import kernel as e, locate as l, detect as b\n"
         "from krit_cli.numerics.core import newton as n\n"
-        "ds = [e.continue_entry, e.locate_entry, e.augmented_jacobian_entry, n.newton_entry, b.lyapunov_entry]\n"
+        "ds = [e.continue_entry, l.locate_entry, l.augmented_jacobian_entry, n.newton_entry, b.lyapunov_entry]\n"
         "print(sum(sum(d.stats.cache_hits.values()) for d in ds), sum(sum(d.stats.cache_misses.values()) for d in ds))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=600)

@@ -7,7 +7,7 @@ from scipy.optimize import brentq
 
 from krit_cli.models import get_model
 from krit_cli.numerics.core.derivatives import missing_jacobian
-from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+from krit_cli.numerics.equilibria import continue_equilibrium
 from krit_cli.numerics.core.newton import newton_equilibrium
 from krit_cli.numerics.core.results import BranchStatus, ContinuationSettings, SpecialKind
 from krit_cli.numerics.core.signatures import ModelFunctions

@@ -377,7 +377,7 @@ def test_second_process_hits_the_cache():
     code = (
         "import numpy as np\n"
         "from krit_cli.models.benchmarks import lorenz\n"
-        "from krit_cli.numerics.trajectories import kernels as k\n"
+        "from krit_cli.numerics.trajectories import kernel as k\n"
         "from krit_cli.numerics.trajectories.integrate import integrate, integrate_ensemble\n"
         "m = lorenz()\n"
         "integrate(m.funcs, [1.0, 1.0, 1.0], [28.0, 10.0, 8/3], (0.0, 1.0))\n"

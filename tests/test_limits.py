@@ -45,7 +45,7 @@ def _rows(path):
 @needs_continuation
 def test_limit_points_of_a_closed_form_branch():
     from krit_cli.numerics.core.derivatives import missing_jacobian
-    from krit_cli.numerics.equilibria.continuation import continue_equilibrium
+    from krit_cli.numerics.equilibria import continue_equilibrium
     from krit_cli.numerics.equilibria.limits import branch_margins, find_limit_crossings
     from krit_cli.numerics.core.results import ContinuationSettings
 

@@ -43,7 +43,7 @@ _STATUS = {0: "T_END", 1: "ENTERED", 2: "DIVERGED", 3: "STEP_TOO_SMALL", 4: "MAX
 
 
 def _status_name(code) -> str:
-    """Short name of an integrator status code (krit_cli.numerics.trajectories.kernels)."""
+    """Short name of an integrator status code (krit_cli.numerics.trajectories.common)."""
     return _STATUS.get(int(code), f"STATUS_{int(code)}")
 
 

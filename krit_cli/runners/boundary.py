@@ -151,7 +151,7 @@ def run_line(model, study, line, p) -> LineRun:
     labels numbered per kind in the order of the run (direction 'up' before 'down')."""
     from ..numerics.core.newton import newton_equilibrium
     from ..numerics.core.results import ContinuationSettings
-    from ..numerics.equilibria.continuation import continue_equilibrium
+    from ..numerics.equilibria import continue_equilibrium
 
     pl = study.plane
     other = pl.y.parameter if line.parameter == pl.x.parameter else pl.x.parameter
@@ -342,7 +342,7 @@ def _classify(half_curve, kind: str, model, study) -> tuple[str, str]:
     """(end code, reason text in interface units) of one direction of a curve."""
     from ..numerics.core.results import BranchStatus
     from ..numerics.curves.continuation import _REASONS
-    from ..numerics.curves import kernels as kc
+    from ..numerics.curves import common as kc
 
     msg = half_curve.message.split(";")[0].strip()
     code = {v: k for k, v in _REASONS.items()}.get(msg, kc.R_NONE)

@@ -1,6 +1,6 @@
 """Runner of ``continuation`` studies: starts (Newton or cell search) -> branches -> result.
 
-Calls :func:`krit_cli.numerics.equilibria.continuation.continue_with_branch_switching` (or
+Calls :func:`krit_cli.numerics.equilibria.continue_with_branch_switching` (or
 ``continue_equilibrium`` per start and direction when switching is off), then, with an
 ``orbits`` block, :func:`krit_cli.numerics.orbits.families.continue_orbits` from the selected Hopf
 points (and from PD points with ``switch_at_pd``). No file I/O.
@@ -144,7 +144,7 @@ def _failure_text(branch: Branch, model, study) -> str:
 @register_runner("continuation")
 def run(loaded, progress: Progress = no_progress) -> ContinuationResult:
     """Compute the equilibrium branches of a continuation study (see module docstring)."""
-    from ..numerics.equilibria.continuation import continue_equilibrium, continue_with_branch_switching
+    from ..numerics.equilibria import continue_equilibrium, continue_with_branch_switching
     from ..numerics.core.newton import newton_equilibrium
 
     study, model = loaded.study, loaded.model

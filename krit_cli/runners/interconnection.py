@@ -115,7 +115,7 @@ def run(loaded, progress: Progress = no_progress) -> InterconnectionResult:
     from ..numerics.core.derivatives import missing_jacobian
     from ..numerics.core.results import ContinuationSettings, SpecialKind
     from ..numerics.core.signatures import ModelFunctions
-    from ..numerics.equilibria.continuation import continue_equilibrium
+    from ..numerics.equilibria import continue_equilibrium
 
     study, model = loaded.study, loaded.model
     cont = study.continued()

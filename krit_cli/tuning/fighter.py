@@ -38,7 +38,7 @@ import numpy as np
 
 from ..models import get_model
 from ..numerics.curves.continuation import CurveSettings, continue_fold_curve
-from ..numerics.equilibria.continuation import continue_equilibrium
+from ..numerics.equilibria import continue_equilibrium
 from ..numerics.core.newton import newton_equilibrium
 from ..numerics.core.results import ContinuationSettings, SpecialKind
 

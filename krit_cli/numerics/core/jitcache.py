@@ -4,7 +4,7 @@ numba stamps a cached entry (``__pycache__/<module>.<function>-<line>.py311.nbi`
 of the source file that defines the function. A cached caller also holds the machine code of
 the helpers it calls from *other* modules (numba links them in), so after an edit of a helper
 (``core/linalg.py``) numba would load the callers' old code (``core/newton.py``,
-``equilibria/continuation.py``, ...). Here every cache entry of a krit source file is stamped
+``equilibria/steps.py``, ...). Here every cache entry of a krit source file is stamped
 with the pair (hash of its own file, hash of all ``*.py`` under ``krit_cli/numerics`` and
 ``krit_cli/models``): any edit there makes every krit entry stale, and numba recompiles each
 function on its next use and overwrites the entry in place (no files accumulate).

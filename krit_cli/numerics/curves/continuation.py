@@ -1,6 +1,6 @@
 """Two-parameter continuation of fold (LP) and Hopf curves of equilibria.
 
-Python API over the numba kernels of :mod:`krit_cli.numerics.curves.kernels` (defining systems,
+Python API over the numba kernels of :mod:`krit_cli.numerics.curves.kernel` (defining systems,
 derivatives, corrector and codimension-2 tests are documented there; Govaerts, *Numerical
 Methods for Bifurcations of Dynamical Equilibria*, SIAM 2000; Kuznetsov, *Elements of Applied
 Bifurcation Theory*, 3rd ed., ch. 8 and 10).
@@ -26,7 +26,8 @@ from enum import IntEnum
 
 import numpy as np
 
-from . import kernels as _cc
+from . import common as _cc
+from .kernel import curve_entry
 from ..core.results import BranchStatus
 
 
@@ -210,7 +211,7 @@ def _run(kind, funcs, z0, p, ia, ib, settings, direction):
     sp_info = np.zeros((_cc.MAX_SPECIAL, 3), dtype=np.int64)
     sp_eig = np.zeros((_cc.MAX_SPECIAL, n), dtype=np.complex128)
     info = np.zeros(6, dtype=np.int64)
-    _cc.curve_entry(
+    curve_entry(
         kind, funcs.rhs, funcs.jac, bool(funcs.has_jac), z0, p, int(ia), int(ib), settings.vector(),
         int(direction), pts, eig, l1, tests, sp_z, sp_val, sp_info, sp_eig, info,
     )

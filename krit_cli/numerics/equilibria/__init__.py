@@ -5,10 +5,10 @@ points, and the systematic search for every equilibrium in a box."""
 from .._lazy import lazy_exports
 
 _EXPORTS = {
-    "continue_equilibrium": ".continuation",
-    "continue_with_branch_switching": ".continuation",
-    "locate_special": ".continuation",
-    "branch_directions": ".continuation",
+    "continue_equilibrium": ".driver",
+    "continue_with_branch_switching": ".switching",
+    "locate_special": ".driver",
+    "branch_directions": ".switching",
     "hopf_test": ".detect",
     "extended_newton": ".detect",
     "lyapunov_coefficient": ".detect",

@@ -6,7 +6,7 @@ branch through a spin, so every other equilibrium equation holds there: the bran
 roll/yaw (and force) balance curve; where the coefficient returns to its nominal value the
 pitch balance holds too, and the point is a steady spin. Likewise a coefficient of the yaw
 moment only (e.g. C_n_as) traces the pitch-balance curve. The curves are computed by
-:func:`krit_cli.numerics.equilibria.continuation.continue_equilibrium`; the crossings of the
+:func:`krit_cli.numerics.equilibria.continue_equilibrium`; the crossings of the
 nominal value are refined by Newton on the full system. No I/O.
 """
 
@@ -20,7 +20,7 @@ from ..core.results import ContinuationSettings
 
 def balance_branch(funcs, x, p, k, span, direction, ds=0.002, ds_max=0.01, max_points=4000, state_bound=500.0):
     """The branch through the equilibrium x in parameter k over p[k] +- span, leaving in ``direction``."""
-    from ..equilibria.continuation import continue_equilibrium
+    from ..equilibria import continue_equilibrium
 
     st = ContinuationSettings(ds=ds, ds_max=ds_max, max_points=max_points, param_min=p[k] - span,
                               param_max=p[k] + span, state_bound=state_bound, direction=direction,

@@ -5,7 +5,7 @@ can be demanded (alpha_dem, beta_dem, p_dem) and as many controls taken as unkno
 :func:`swapped_system` builds the right-hand side of the re-partitioned system
 G(y, pe) = F(x, p) with the unknowns y = (x[unknown states], p[unknown parameters]) and the
 parameter vector pe = (p, x[demanded states]): a model rhs of the usual signature, so the
-pseudo-arclength continuation of :mod:`krit_cli.numerics.equilibria.continuation` continues
+pseudo-arclength continuation of :mod:`krit_cli.numerics.equilibria.kernel` continues
 it in a demanded state (index n_params + j of pe). Its folds (LP) are demands that cannot be
 held beyond; the stability of the demanded equilibrium is that of df/dx of the original
 model, evaluated at the reconstructed (x, p). The wrapper is generated source compiled by numba

@@ -1,7 +1,7 @@
 """Compiled switched integration: the restart loop of a gain schedule inside numba.
 
 :func:`scheduled_core` calls the integrator's driver
-(:func:`krit_cli.numerics.trajectories.kernels.solve_core`) once per segment with the parameter
+(:func:`krit_cli.numerics.trajectories.kernel.solve_core`) once per segment with the parameter
 vector of the current mode (gain value + the packed leaving/entering region read by the
 region event, :mod:`.regions`); a segment ends at the located region event (a switch: the next
 segment starts from the located state with the other vector), at the inside law's ellipsoid
@@ -15,7 +15,8 @@ import numpy as np
 from numba import njit, prange, types
 
 from ..core.signatures import F64_1D, F64_2D, I64_1D, JAC_TYPE, RHS_TYPE
-from ..trajectories import kernels as _k
+from ..trajectories import common as _k
+from ..trajectories import kernel as _tk
 
 CHATTERING = 100
 F64_3D = types.float64[:, :, ::1]
@@ -62,11 +63,11 @@ def scheduled_core(rhs, jac, has_jac, region, x0, p_in, p_out, mode0, t0, t1, io
         inside = mode == 1
         p = p_in if inside else p_out
         n_ell = ell_c.shape[0] if inside else 0
-        stops = _k.Stops(pl_n, pl_p, pl_d, pl_t, ell_c if inside else e_c, ell_P if inside else e_P,
+        stops = _tk.Stops(pl_n, pl_p, pl_d, pl_t, ell_c if inside else e_c, ell_P if inside else e_P,
                          ell_lvl if inside else e_l, sec_p, sec_n, sec_r, sec_d)
-        s, a, t_stop, _, _ = _k.solve_core(
-            rhs, jac, has_jac, region, _k.TrajStart(x, p, t, t1, t_eval[n_out:]), _k.TrajOptions(iopt, fopt), stops,
-            _k.TrajOut(out_t[n_out:], out_x[n_out:], ev_t, ev_x, ev_id, xe, st),
+        s, a, t_stop, _, _ = _tk.solve_core(
+            rhs, jac, has_jac, region, _tk.TrajStart(x, p, t, t1, t_eval[n_out:]), _tk.TrajOptions(iopt, fopt), stops,
+            _tk.TrajOut(out_t[n_out:], out_x[n_out:], ev_t, ev_x, ev_id, xe, st),
         )
         m = st[_k.ST_NOUT]
         for q in range(n_out, n_out + m):

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..trajectories import integrate as _it
-from ..trajectories import kernels as _k
+from ..trajectories import common as _k
 from . import kernels as _kern
 from .regions import pack_region, region_value, signed_distance, with_region
 

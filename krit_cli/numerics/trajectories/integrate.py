@@ -1,6 +1,6 @@
 """Trajectory integration: single runs with time histories and events, and ensembles.
 
-Methods (kernels in :mod:`krit_cli.numerics.trajectories.kernels`):
+Methods (kernels in :mod:`krit_cli.numerics.trajectories` (:mod:`.kernel`, :mod:`.dopri5`, :mod:`.rodas4`, :mod:`.events`)):
 
 * ``"dopri5"``: Dormand-Prince 5(4), FSAL, order-4 dense output, PI step control
   (Hairer, Norsett & Wanner I, sec. II.4-II.6). 6 rhs calls per step.
@@ -27,8 +27,9 @@ from typing import Sequence
 import numba
 import numpy as np
 
-from . import kernels as _k
-from .kernels import (
+from . import common as _k  # layouts, status codes
+from .kernel import solve_ensemble_entry, solve_single_entry
+from .common import (
     DIVERGED,
     ENTERED,
     EVENT,
@@ -339,7 +340,7 @@ def integrate(
     ev_id = np.empty(cap, dtype=np.int64)
     x_end = np.empty(n)
     stats = np.zeros(_k.ST_LEN, dtype=np.int64)
-    status, attractor, t_end, out_t, out_x = _k.solve_single_entry(
+    status, attractor, t_end, out_t, out_x = solve_single_entry(
         rhs, jac, has_jac, region, x0, p, t0, t1, iopt, fopt, te,
         pn, pp, pd, pt, ec, eP, el, sp, sn, sr, sd,
         out_t, out_x, ev_t, ev_x, ev_id, x_end, stats,
@@ -436,7 +437,7 @@ def integrate_ensemble(
     old_chunk = numba.get_parallel_chunksize()
     numba.set_parallel_chunksize(max(1, min(chunk, N // (4 * numba.get_num_threads()) or 1)))
     try:
-        _k.solve_ensemble_entry(
+        solve_ensemble_entry(
             rhs, jac, has_jac, region, X0, p, float(t0), float(t_end), iopt, fopt,
             pn, pp, pd, pt, ec, eP, el, sp, sn, sr, sd,
             X_end, t_out, status, attractor, stats,
