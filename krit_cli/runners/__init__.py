@@ -7,10 +7,10 @@ Modules of this package are discovered automatically.
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from dataclasses import dataclass, field
 from typing import Callable
+
+from ..kinds import KindRegistry
 
 Progress = Callable[[str, int, int], None]
 
@@ -47,34 +47,13 @@ def nonfinite_note(model, x, p) -> str:
     return f" (NONFINITE: the model's {' and '.join(bad)} has NaN/inf values there)" if bad else ""
 
 
-_RUNNERS: dict[str, Callable] = {}
-_discovered = False
-
-
-def register_runner(kind: str):
-    def decorate(fn):
-        if kind in _RUNNERS and _RUNNERS[kind] is not fn:
-            raise ValueError(f"runner for kind '{kind}' registered twice")
-        _RUNNERS[kind] = fn
-        return fn
-
-    return decorate
-
-
-def _discover() -> None:
-    global _discovered
-    if not _discovered:
-        for info in pkgutil.iter_modules(__path__):
-            if not info.name.startswith("_"):
-                importlib.import_module(f"{__name__}.{info.name}")
-        _discovered = True
+_RUNNERS = KindRegistry(__name__, "runner for kind '{kind}' registered twice",
+                        "no runner for study kind '{kind}' (known: {known})")
+register_runner = _RUNNERS.register
 
 
 def get_runner(kind: str) -> Callable:
-    _discover()
-    if kind not in _RUNNERS:
-        raise KeyError(f"no runner for study kind '{kind}' (known: {', '.join(sorted(_RUNNERS))})")
-    return _RUNNERS[kind]
+    return _RUNNERS.get(kind)
 
 
 def no_progress(stage: str, done: int, total: int) -> None:
