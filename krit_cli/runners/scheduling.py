@@ -20,6 +20,7 @@ import numpy as np
 
 from ..models.base import to_interface, to_internal
 from . import Progress, StudyResult, no_progress, register_runner
+from .basin import _guess as _vec, _ig  # one definition of the start-state and integration-settings helpers
 
 
 @dataclass
@@ -55,21 +56,6 @@ class SchedulingResult(StudyResult):
             e = self.ensemble
             parts.append(f"ensemble {e['converged']}/{e['n']} converged")
         return "; ".join(parts) or "nothing computed"
-
-
-def _vec(model, base, values) -> np.ndarray:
-    x = np.array(base, dtype=np.float64, copy=True)
-    for key, value in values.items():
-        i = model.state_index(key)
-        x[i] = to_internal(float(value), model.states[i].unit)
-    return x
-
-
-def _ig(study):
-    from ..numerics.basins.domains import IntegrationSettings
-
-    g = study.integration
-    return IntegrationSettings(g.method, g.rtol, g.atol, g.bound, g.max_steps)
 
 
 def _ikw(study) -> dict:
