@@ -24,9 +24,9 @@ from ..core.signatures import C128_1D, C128_2D, F64_1D, F64_2D, I64_1D
 I64_2D = types.int64[:, ::1]
 
 # numba flags a first-class function stored in a tuple (EqProblem.rhs / .jac) as experimental once per
-# compiled site; the kernels here rely on it deliberately (as every solver relies on RHS_TYPE arguments).
-warnings.filterwarnings("ignore", message="First-class function type feature is experimental",
-                        category=NumbaExperimentalFeatureWarning, module=r".*krit_cli.numerics.equilibria")
+# compiled site; krit relies on it deliberately (as every solver relies on RHS_TYPE arguments).
+warnings.filterwarnings("ignore", message=".*First-class function type feature is experimental",  # (after ANSI codes)
+                        category=NumbaExperimentalFeatureWarning)
 
 # notes returned by the core (why RANGE etc.)
 NOTE_NONE = 0
