@@ -122,7 +122,7 @@ def test_figure_mark_is_drawn_only_when_interrupted():
 def test_chunk_checks_do_not_change_the_branches(tmp_path):
     """The interrupt checks between branches (on_branch) leave the computation as it was: the
     runner's special points equal those of a direct call without any callback (to 1e-10)."""
-    from krit_cli.numerics.equilibria.continuation import continue_with_branch_switching
+    from krit_cli.numerics.equilibria import continue_with_branch_switching
     from krit_cli.runners import get_runner
     from krit_cli.runners.continuation import build_settings
     from krit_cli.schema import load_study
