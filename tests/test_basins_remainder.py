@@ -5,6 +5,8 @@ planar system whose every start on the certified ellipsoid converges (simulation
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from numba import njit
@@ -76,6 +78,7 @@ def test_certified_neighbourhoods_give_the_same_lorenz_labels(cli, tmp_path):
                 "--set", f"neighbourhoods.equilibrium_level={mode}")
         assert r.exit_code == 0, r.output
         labels[mode] = [row["attractor"] for row in csv.DictReader(open(out / "basin.csv"))]
-        if mode == "certified":
-            assert "remainder-certified level" in r.output
+        if mode == "certified":  # the attractor notes are in the manifest's warnings_detail
+            man = json.loads((out / "manifest.json").read_text())
+            assert any("remainder-certified level" in d for w in man["warnings_detail"] for d in w["detail"])
     assert labels["certified"] == labels["sampled"] and len(labels["sampled"]) == 144

@@ -178,10 +178,10 @@ def basin_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: int,
             todo.append((k, np.arange(a, b, dtype=np.int64)))
 
     def on_done(k, res):
-        put(k, res)
         state["computed"] += ranges[k][1] - ranges[k][0]
-        if on_tile is not None:
+        if on_tile is not None:  # kept before the progress call, which may stop the run (an interrupt)
             on_tile(k, res)
+        put(k, res)
 
     (executor or local_executor(funcs))(problem, todo, on_done)
     elapsed = time.perf_counter() - t0

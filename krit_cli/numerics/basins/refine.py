@@ -139,10 +139,10 @@ def refined_map(funcs, p, plane: SectionPlane, u_range, v_range, n1: int, n2: in
 
         def on_done(key, res):
             a, b = spans[key]
-            put(key, res, a, b)
             counted["computed"] += b - a
-            if on_tile is not None:
+            if on_tile is not None:  # kept before the progress call, which may stop the run (an interrupt)
                 on_tile(key, dict(res, rows=rows[a:b]))
+            put(key, res, a, b)
 
         execute(problem, todo, on_done)
         level[J, I] = lev
