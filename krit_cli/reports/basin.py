@@ -11,7 +11,7 @@ import numpy as np
 
 from ..models.base import to_interface
 from . import register_report
-from .common import ReportFiles
+from .common import ReportFiles, csv_number
 from .common import manifest as manifest_frame
 from .plotting import new_figure, render, figure_title
 
@@ -27,8 +27,7 @@ ATTRACTOR_MARKERS = ["o", "+", "x", "s", "^", "D", "P", "*"]
 
 
 def _num(v) -> str:
-    v = float(v)
-    return "" if np.isnan(v) else f"{v:.15g}"
+    return csv_number(v)
 
 
 

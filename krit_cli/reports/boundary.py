@@ -12,7 +12,7 @@ from ..models.base import to_interface
 from ..numerics.core.results import Stability
 from . import register_report
 from .boundary_regions import paint_regions, regions_table, surface_figure, surface_table
-from .common import ReportFiles
+from .common import ReportFiles, csv_number
 from .common import manifest as manifest_frame
 
 TYPE_COLORS = {"hopf": "#b2182b", "fold": "#2166ac", "lpc": "#1b7837", "pd": "#762a83", "ns": "#e08214"}
@@ -25,8 +25,7 @@ STAB_TOL = 1e-8
 
 
 def _num(v) -> str:
-    v = float(v)
-    return "" if not np.isfinite(v) else f"{v:.15g}"
+    return csv_number(v, blank_nonfinite=True)
 
 
 def _eig_header(n):

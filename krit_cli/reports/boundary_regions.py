@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..models.base import to_interface
+from .common import csv_number
 
 
 def _num(v) -> str:
-    v = float(v)
-    return "" if not np.isfinite(v) else f"{v:.15g}"
+    return csv_number(v, blank_nonfinite=True)
 
 #: region fills, light so that the curves stay readable on top (20 distinct: tab20's light half, then its dark half lightened)
 REGION_COLORS = ("#f7f7f7", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5", "#c49c94", "#f7b6d2", "#dbdb8d",

@@ -8,9 +8,18 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
+
 
 from ..models.base import to_interface
 from .atomic import write_bytes_atomic, write_text_atomic
+
+
+def csv_number(v, digits: int = 15, blank_nonfinite: bool = False) -> str:
+    """A CSV cell of a number: ``digits`` significant digits (15: a float64 round-trips to
+    1e-15); empty for NaN, and for +-inf too with ``blank_nonfinite``."""
+    v = float(v)
+    return "" if (not np.isfinite(v) if blank_nonfinite else np.isnan(v)) else f"{v:.{digits}g}"
 
 
 def csv_text(header, rows) -> str:

@@ -12,7 +12,7 @@ from ..models.base import to_interface
 from ..numerics.core.results import KIND_PREFIX, REPORTED_KINDS, SpecialKind, Stability, label_special_points  # noqa: F401
 from .plotting import figure_title
 from . import register_report
-from .common import ReportFiles
+from .common import ReportFiles, csv_number
 from .common import manifest as manifest_frame
 
 
@@ -27,8 +27,7 @@ def stability_label(code) -> str:
 
 
 def _num(v) -> str:
-    v = float(v)
-    return "" if np.isnan(v) else f"{v:.15g}"
+    return csv_number(v)
 
 
 

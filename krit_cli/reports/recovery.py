@@ -12,14 +12,13 @@ import numpy as np
 from ..models.base import to_interface
 from ..numerics.core.results import Stability
 from . import register_report
-from .common import ReportFiles
+from .common import ReportFiles, csv_number
 from .common import manifest as manifest_frame
 from .plotting import new_figure, render, figure_title
 
 
 def _num(v) -> str:
-    v = float(v)
-    return "" if np.isnan(v) else f"{v:.15g}"
+    return csv_number(v)
 
 
 def _stab(code: int) -> str:

@@ -10,14 +10,13 @@ import numpy as np
 
 from ..models.base import to_interface
 from . import register_report
-from .common import ReportFiles
+from .common import ReportFiles, csv_number
 from .common import manifest as manifest_frame
 from .plotting import new_figure, render
 
 
 def _num(v) -> str:
-    v = float(v)
-    return "" if np.isnan(v) else f"{v:.15g}"
+    return csv_number(v)
 
 
 def curves_table(result):

@@ -12,7 +12,7 @@ from ..models.aircraft.derived import flight_outputs, output_units
 from ..models.base import to_interface
 from ..numerics.core.results import Stability
 from . import register_report
-from .common import ReportFiles
+from .common import ReportFiles, csv_number
 from .common import manifest as manifest_frame
 from .plotting import new_figure, render, figure_title
 
@@ -21,8 +21,7 @@ DEMAND_UNITS = {"alpha": "deg", "gamma": "deg", "turn_rate": "deg/s", "pitch_rat
 
 
 def _num(v) -> str:
-    v = float(v)
-    return "" if np.isnan(v) else f"{v:.15g}"
+    return csv_number(v)
 
 
 def interface_value(model, name: str, pt) -> float:
